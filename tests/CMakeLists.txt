@@ -1,0 +1,37 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# Catch2's main, compiled once.
+add_library(dishload_test_main OBJECT common/catch_main.cpp)
+target_link_libraries(dishload_test_main PUBLIC Catch2::Catch2 dishload)
+target_include_directories(dishload_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(dishload_test_main PUBLIC
+  DISHLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DISHLOAD_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# One test executable per domain folder, one test file per header (tests/<domain>/test_<topic>.cpp).
+# Each Catch2 case becomes a CTest test, so ctest prints its summary over cases.
+set(DISHLOAD_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(domain core geometry sim sensor robot perception learn plan apps)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${domain}/test_*.cpp)
+  if(test_sources)
+    set(exe dishload_test_${domain})
+    add_executable(${exe} ${test_sources} $<TARGET_OBJECTS:dishload_test_main>)
+    target_link_libraries(${exe} PRIVATE dishload_test_main dishload
+      ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES}
+      ${PCL_FEATURES_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES}
+      fcl ccd assimp::assimp)
+    dishload_set_warnings(${exe})
+    catch_discover_tests(${exe} TEST_PREFIX "${domain}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                         PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
+
+# An outside project that does find_package(dishload) against an installed copy and links dishload::dishload.
+add_test(NAME "install: find_package(dishload) consumer"
+         COMMAND ${CMAKE_COMMAND}
+           -DBUILD_DIR=${PROJECT_BINARY_DIR}
+           -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+           -DGENERATOR=${CMAKE_GENERATOR}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties("install: find_package(dishload) consumer" PROPERTIES TIMEOUT 900)

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(dishload_consumer LANGUAGES CXX)
+find_package(dishload REQUIRED)
+add_executable(dishload_consumer main.cpp)
+target_link_libraries(dishload_consumer PRIVATE dishload::dishload)
