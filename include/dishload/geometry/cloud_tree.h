@@ -50,6 +50,12 @@ class CloudTree {
   /// Indices of the points inside the axis-aligned box [lo, hi], ascending.
   std::vector<int> PointsInBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
 
+  /// The min(k, size) points nearest to p, nearest first (equal distances by ascending index), k >= 1.
+  std::vector<int> KNearest(const Eigen::Vector3d& p, int k) const;
+  /// The same into caller-owned buffers (cleared first; capacity reused); `squared_distances` may be null.
+  void KNearest(const Eigen::Vector3d& p, int k, std::vector<int>* indices,
+                std::vector<double>* squared_distances) const;
+
  private:
   struct Impl;
   explicit CloudTree(std::unique_ptr<Impl> impl);
