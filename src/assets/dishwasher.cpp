@@ -333,7 +333,7 @@ Dishwasher MakeDishwasher2() {
     s.p_WO = Vector3d(0.0, 0.01, 0.33);
     s.width = 0.53;
     s.depth = 0.48;
-    s.wall_height = 0.09;
+    s.wall_height = 0.10;
     s.frame_radius = 0.0025;
     s.floor_radius = 0.00125;
     s.wall_radius = 0.00175;
@@ -341,7 +341,7 @@ Dishwasher MakeDishwasher2() {
     s.floor_pitch_x = 0.03;
     s.floor_pitch_y = 0.03;
     s.post_pitch = 0.05;
-    s.rails = {0.045};
+    s.rails = {0.05};
     const double kDeg = M_PI / 180.0;
     struct Peg {
       const char* name;

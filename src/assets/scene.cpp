@@ -1,0 +1,226 @@
+#include "dishload/assets/scene.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "dishload/core/error.h"
+
+namespace dishload {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  const size_t b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
+}
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream is(s);
+  while (std::getline(is, field, sep)) out.push_back(Trim(field));
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+[[noreturn]] void Fail(const std::string& path, int line, const std::string& problem) {
+  throw FileError(path, "line " + std::to_string(line) + ": " + problem);
+}
+
+// The whole field must be one finite number.
+double ParseNumber(const std::string& path, int line, const std::string& what, const std::string& text) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double v = std::strtod(begin, &end);
+  if (text.empty() || end != begin + text.size() || !std::isfinite(v)) {
+    Fail(path, line, what + ": bad number '" + text + "'");
+  }
+  return v;
+}
+
+std::string Resolve(const std::string& base_file, const std::string& relative) {
+  const fs::path p(relative);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  return (fs::path(base_file).parent_path() / p).lexically_normal().string();
+}
+
+std::string Format(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+void WriteAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw FileError(path, "cannot open for writing");
+    f << text;
+    if (!f) throw FileError(path, "write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw FileError(path, "cannot rename the temporary file: " + ec.message());
+}
+
+}  // namespace
+
+const char* ManifestHeader() {
+  return "name,class,material,mesh,density_kg_m3,volume_m3,mass_kg,friction,place_qw,place_qx,place_qy,place_qz";
+}
+
+std::vector<ObjectInfo> LoadManifest(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw FileError(path, "cannot open the manifest");
+  std::vector<ObjectInfo> objects;
+  std::set<std::string> names;
+  std::string raw;
+  int line = 0;
+  bool have_header = false;
+  while (std::getline(f, raw)) {
+    ++line;
+    const std::string text = Trim(raw);
+    if (text.empty() || text[0] == '#') continue;
+    if (!have_header) {
+      if (text != ManifestHeader()) Fail(path, line, "expected the header '" + std::string(ManifestHeader()) + "'");
+      have_header = true;
+      continue;
+    }
+    const std::vector<std::string> v = Split(text, ',');
+    if (v.size() != 12) Fail(path, line, "expected 12 comma-separated fields, got " + std::to_string(v.size()));
+    ObjectInfo o;
+    o.name = v[0];
+    if (o.name.empty()) Fail(path, line, "empty name");
+    for (char c : o.name) {
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) {
+        Fail(path, line, "name '" + o.name + "' may hold only letters, digits and '_'");
+      }
+    }
+    if (!names.insert(o.name).second) Fail(path, line, "duplicate object name '" + o.name + "'");
+    try {
+      o.item_class = ParseItemClass(v[1]);
+    } catch (const InvalidInput&) {
+      Fail(path, line, "unknown class '" + v[1] + "' (known: plate, saucer, bowl, mug, glass, tumbler)");
+    }
+    o.material = v[2];
+    o.mesh_file = v[3];
+    if (o.mesh_file.empty()) Fail(path, line, "empty mesh file");
+    o.mesh_path = Resolve(path, o.mesh_file);
+    if (!fs::exists(o.mesh_path)) Fail(path, line, "mesh file '" + o.mesh_path + "' does not exist");
+    o.density = ParseNumber(path, line, "density_kg_m3", v[4]);
+    o.volume = ParseNumber(path, line, "volume_m3", v[5]);
+    o.mass = ParseNumber(path, line, "mass_kg", v[6]);
+    o.friction = ParseNumber(path, line, "friction", v[7]);
+    if (!(o.density > 0.0)) Fail(path, line, "density_kg_m3 must be positive, got " + v[4]);
+    if (!(o.volume > 0.0)) Fail(path, line, "volume_m3 must be positive, got " + v[5]);
+    if (std::abs(o.mass - o.density * o.volume) > 1e-6 * o.mass) {
+      Fail(path, line, "mass_kg " + v[6] + " is not density * volume = " + Format(o.density * o.volume));
+    }
+    if (!(o.friction >= 0.0)) Fail(path, line, "friction must be >= 0, got " + v[7]);
+    Eigen::Vector4d q;
+    for (int k = 0; k < 4; ++k) q[k] = ParseNumber(path, line, std::string("place_q") + "wxyz"[k], v[8 + k]);
+    if (std::abs(q.norm() - 1.0) > 1e-6) Fail(path, line, "place_q is not a unit quaternion (norm " + Format(q.norm()) + ")");
+    o.q_PO = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    objects.push_back(std::move(o));
+  }
+  if (!have_header) throw FileError(path, "no header line: empty manifest");
+  if (objects.empty()) throw FileError(path, "the manifest lists no objects");
+  return objects;
+}
+
+void SaveManifest(const std::string& path, const std::vector<ObjectInfo>& objects,
+                  const std::vector<std::string>& comment) {
+  std::ostringstream os;
+  for (const std::string& c : comment) os << (c.empty() ? "#" : "# " + c) << "\n";
+  os << ManifestHeader() << "\n";
+  for (const ObjectInfo& o : objects) {
+    os << o.name << "," << ToString(o.item_class) << "," << o.material << "," << o.mesh_file << ","
+       << Format(o.density) << "," << Format(o.volume) << "," << Format(o.mass) << "," << Format(o.friction) << ","
+       << Format(o.q_PO.w()) << "," << Format(o.q_PO.x()) << "," << Format(o.q_PO.y()) << "," << Format(o.q_PO.z())
+       << "\n";
+  }
+  WriteAtomically(path, os.str());
+}
+
+Scene LoadScene(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw FileError(path, "cannot open the scene file");
+  Scene scene;
+  scene.path = path;
+  struct Entry {
+    std::string value;
+    int line{0};
+  };
+  static const std::vector<std::string> kKeys{"dishwasher", "rack",     "rack_mesh", "rack_cloud",
+                                              "rack_wires", "manifest", "objects",   "dishwasher_offset"};
+  std::map<std::string, Entry> entries;
+  std::string raw;
+  int line = 0;
+  while (std::getline(f, raw)) {
+    ++line;
+    const size_t hash = raw.find('#');
+    const std::string text = Trim(hash == std::string::npos ? raw : raw.substr(0, hash));
+    if (text.empty()) continue;
+    const size_t eq = text.find('=');
+    if (eq == std::string::npos) Fail(path, line, "expected 'key = value', got '" + text + "'");
+    const std::string key = Trim(text.substr(0, eq)), value = Trim(text.substr(eq + 1));
+    if (std::find(kKeys.begin(), kKeys.end(), key) == kKeys.end()) {
+      std::string known;
+      for (const std::string& k : kKeys) known += (known.empty() ? "" : ", ") + k;
+      Fail(path, line, "unknown key '" + key + "' (known: " + known + ")");
+    }
+    if (entries.count(key)) {
+      Fail(path, line, "key '" + key + "' repeated (first on line " + std::to_string(entries[key].line) + ")");
+    }
+    if (value.empty()) Fail(path, line, "key '" + key + "' has no value");
+    entries[key] = {value, line};
+  }
+  for (const std::string& k : kKeys) {
+    if (k != "dishwasher_offset" && !entries.count(k)) throw FileError(path, "missing required key '" + k + "'");
+  }
+  scene.dishwasher = entries["dishwasher"].value;
+  scene.rack = entries["rack"].value;
+  auto file = [&](const std::string& key) {
+    const Entry& e = entries[key];
+    const std::string resolved = Resolve(path, e.value);
+    if (!fs::exists(resolved)) Fail(path, e.line, key + " file '" + resolved + "' does not exist");
+    return resolved;
+  };
+  scene.rack_mesh_path = file("rack_mesh");
+  scene.rack_cloud_path = file("rack_cloud");
+  scene.rack_wires_path = file("rack_wires");
+  scene.manifest_path = file("manifest");
+  if (entries.count("dishwasher_offset")) {
+    const Entry& e = entries["dishwasher_offset"];
+    std::istringstream is(e.value);
+    std::vector<std::string> words;
+    for (std::string w; is >> w;) words.push_back(w);
+    if (words.size() != 3) Fail(path, e.line, "dishwasher_offset: expected 3 numbers 'x y z', got '" + e.value + "'");
+    for (int k = 0; k < 3; ++k) scene.p_SW[k] = ParseNumber(path, e.line, "dishwasher_offset", words[k]);
+  }
+  const std::vector<ObjectInfo> manifest = LoadManifest(scene.manifest_path);
+  const Entry& objects = entries["objects"];
+  for (const std::string& name : Split(objects.value, ',')) {
+    if (name.empty()) Fail(path, objects.line, "objects: empty name in '" + objects.value + "'");
+    auto it = std::find_if(manifest.begin(), manifest.end(), [&](const ObjectInfo& o) { return o.name == name; });
+    if (it == manifest.end()) {
+      Fail(path, objects.line, "object '" + name + "' is not in the manifest " + scene.manifest_path);
+    }
+    scene.objects.push_back(*it);
+  }
+  return scene;
+}
+
+}  // namespace dishload
