@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include <Eigen/Geometry>  // cross(); without it CalcArea links only by accident (an inline copy elsewhere)
+
 namespace dishload {
 
 void TriangleMesh::Append(const TriangleMesh& other) {
