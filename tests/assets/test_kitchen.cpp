@@ -10,6 +10,8 @@
 #include "assets/asset_checks.h"
 #include "dishload/assets/kitchen.h"
 #include "dishload/core/error.h"
+#include "dishload/geometry/mass_properties.h"
+#include "dishload/geometry/mesh_check.h"
 
 using dishload::ItemClass;
 using dishload::KitchenItem;
@@ -96,9 +98,19 @@ TEST_CASE("kitchen: every item is closed, outward, to size and of plausible mass
     double volume = 0.0;
     for (const auto& c : item.components) {
       CHECK(dishload::test::IsClosedOriented(c));
+      const dishload::MeshReport report = dishload::CheckMesh(c);
+      CHECK(report.is_watertight());
+      CHECK(report.degenerate_triangles.empty());
+      CHECK(report.num_components == 1);
       CHECK(dishload::test::SignedVolume(c) > 0.0);
-      volume += dishload::test::SignedVolume(c);
+      const dishload::MassProperties mp = dishload::CalcMassProperties(c, item.material.density);
+      CHECK(std::string(mp.method) == "exact");
+      CHECK(mp.volume == Approx(dishload::test::SignedVolume(c)).epsilon(1e-9));
+      volume += mp.volume;
     }
+    // The whole mesh: closed shells, one per component (the mug's handle overlaps the wall, unwelded).
+    CHECK(dishload::CheckMesh(item.mesh).is_watertight());
+    CHECK(dishload::CheckMesh(item.mesh).num_components == static_cast<int>(item.components.size()));
     CHECK(dishload::test::SignedVolume(item.mesh) == Approx(volume).epsilon(1e-12));
     // Moderate but smooth: a few thousand triangles.
     CHECK(item.mesh.num_triangles() >= 1500);
