@@ -9,6 +9,7 @@
 
 #include "dishload/core/error.h"
 #include "dishload/core/random.h"
+#include "dishload/geometry/cloud_ops.h"
 #include "dishload/geometry/primitives.h"
 
 namespace dishload {
@@ -194,44 +195,20 @@ TriangleMesh MakeLateralSurface(const Rack& rack, int slices) {
   return out;
 }
 
-// Uniform-by-area samples of a mesh's surface with the face normals (a stand-in for SampleMeshSurface).
-PointCloud SampleSurface(const TriangleMesh& mesh, int n, std::uint64_t seed) {
-  std::vector<double> cumulative(mesh.num_triangles());
-  double total = 0.0;
-  for (int f = 0; f < mesh.num_triangles(); ++f) {
-    total += 0.5 * (mesh.corner(f, 1) - mesh.corner(f, 0)).cross(mesh.corner(f, 2) - mesh.corner(f, 0)).norm();
-    cumulative[f] = total;
-  }
-  Pcg32 rng(seed);
-  PointCloud cloud;
-  cloud.points.reserve(n);
-  cloud.normals.reserve(n);
-  for (int i = 0; i < n; ++i) {
-    const double u = rng.Uniform(0.0, total);
-    const int f = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin());
-    const int face = std::min(f, mesh.num_triangles() - 1);
-    const double r1 = std::sqrt(rng.Uniform()), r2 = rng.Uniform();
-    const Vector3d& a = mesh.corner(face, 0);
-    const Vector3d& b = mesh.corner(face, 1);
-    const Vector3d& c = mesh.corner(face, 2);
-    cloud.points.push_back((1.0 - r1) * a + r1 * (1.0 - r2) * b + r1 * r2 * c);
-    cloud.normals.push_back((b - a).cross(c - a).normalized());
-  }
-  return cloud;
-}
-
 }  // namespace
 
 PointCloud SampleRackCloud(const Rack& rack, int num_points, std::uint64_t seed, int slices) {
   DISHLOAD_THROW_UNLESS(num_points > 0, "SampleRackCloud: num_points must be positive, got " << num_points);
   const TriangleMesh lateral = MakeLateralSurface(rack, slices);
-  PointCloud cloud;
-  // Batches with derived seeds until enough visible points are kept; then truncated to num_points.
-  for (std::uint64_t batch = 0; cloud.size() < num_points; ++batch) {
-    const int want = num_points - cloud.size();
-    const PointCloud raw = SampleSurface(lateral, want + want / 8 + 16, seed + 0x9e3779b97f4a7c15ULL * batch);
+  const double inscribed = std::cos(M_PI / slices) * (1.0 - 1e-9);
+  // Sample a little more than needed, drop the hidden points, and if too few remain sample again with more.
+  SurfaceSamplingConfig config;
+  config.count = num_points + num_points / 8 + 16;
+  config.seed = seed;
+  PointCloud visible;
+  for (int attempt = 0;; ++attempt) {
+    const PointCloud raw = SampleMeshSurface(lateral, config);
     std::vector<char> hidden(raw.points.size(), 0);
-    const double inscribed = std::cos(M_PI / slices) * (1.0 - 1e-9);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < raw.size(); ++i) {
       for (const Wire& w : rack.wires) {
@@ -241,11 +218,27 @@ PointCloud SampleRackCloud(const Rack& rack, int num_points, std::uint64_t seed,
         }
       }
     }
-    for (int i = 0; i < raw.size() && cloud.size() < num_points; ++i) {
+    visible = PointCloud();
+    for (int i = 0; i < raw.size(); ++i) {
       if (hidden[i]) continue;
-      cloud.points.push_back(raw.points[i]);
-      cloud.normals.push_back(raw.normals[i]);
+      visible.points.push_back(raw.points[i]);
+      visible.normals.push_back(raw.normals[i]);
     }
+    if (visible.size() >= num_points) break;
+    DISHLOAD_THROW_UNLESS(attempt < 8 && visible.size() > 0,
+                          "SampleRackCloud: rack '" << rack.name << "' has almost no visible surface");
+    config.count = static_cast<int>(std::ceil(1.05 * config.count * num_points / visible.size()));
+  }
+  // The samples come in triangle order, so thin them systematically (every k-th, k fractional) rather than
+  // truncating, which would drop the last wires.
+  PointCloud cloud;
+  cloud.points.reserve(num_points);
+  cloud.normals.reserve(num_points);
+  const std::int64_t k = visible.size();
+  for (std::int64_t i = 0; i < num_points; ++i) {
+    const std::int64_t j = i * k / num_points;
+    cloud.points.push_back(visible.points[j]);
+    cloud.normals.push_back(visible.normals[j]);
   }
   return cloud;
 }

@@ -106,11 +106,12 @@ std::vector<Dishwasher> MakeDishwashers();
 /// concatenated in wire order (overlapping closed shells, 4 * slices triangles per wire).
 TriangleMesh MakeRackMesh(const Rack& rack, int slices = 12);
 
-/// A dense cloud of the rack's outer surface, in W, with outward normals, as a merged scan would see it:
-/// the lateral surface of every wire sampled uniformly by area (SampleMeshSurface on the capless
-/// cylinders), minus the points that lie inside another wire (hidden in a weld or a crossing). End caps are
-/// not sampled (at 1.5 - 2.5 mm radius they are a negligible part of the area, and most are hidden in
-/// joins). Exactly `num_points` points; deterministic for a given `seed` at any thread count.
+/// A dense cloud of the rack's outer surface, in W, with outward (face) normals, as a merged scan would see
+/// it: the lateral surface of every wire sampled uniformly by area (stratified SampleMeshSurface on the
+/// capless `slices`-sided cylinders), minus the points that lie inside another wire (hidden in a weld or a
+/// crossing), then thinned systematically to exactly `num_points`. End caps are not sampled (at 1.5 - 2.5
+/// mm radius they are a negligible part of the area, and most are hidden in joins). Deterministic for a
+/// given `seed` at any thread count. Throws InvalidInput for num_points <= 0.
 PointCloud SampleRackCloud(const Rack& rack, int num_points, std::uint64_t seed, int slices = 12);
 
 /// Writes the wire list (format above), atomically. Throws FileError.
