@@ -468,13 +468,13 @@ KitchenItem MakeKitchenItem(const std::string& name) {
   if (name == "soup_bowl") {
     const double t = 0.0035, zc = 0.5 * t + 0.005;
     return Bowl(name, "soup bowl, 20 cm wide, 5 cm tall (shallow), 3.5 mm porcelain", 0.200, 0.052,
-                {{0.0, zc}, {0.040, zc}, {0.085, zc + 0.030}, {0.0983, zc + 0.044}}, {0.0, 0.04, 0.03, 0.0}, t,
+                {{0.0, zc}, {0.040, zc}, {0.085, zc + 0.030}, {0.0983, zc + 0.044}}, {0.0, 0.06, 0.08, 0.0}, t,
                 FootRing(0.040, 0.005, 0.004, 0.003));
   }
   if (name == "cereal_bowl") {
     const double t = 0.0035, zc = 0.5 * t + 0.006;
-    return Bowl(name, "cereal bowl, 15 cm wide, 6.7 cm tall, rounded, 3.5 mm porcelain", 0.150, 0.067,
-                {{0.0, zc}, {0.028, zc}, {0.060, zc + 0.030}, {0.0733, zc + 0.060}}, {0.0, 0.02, 0.05, 0.0}, t,
+    return Bowl(name, "cereal bowl, 15 cm wide, 6.6 cm tall, rounded, 3.5 mm porcelain", 0.150, 0.066,
+                {{0.0, zc}, {0.028, zc}, {0.060, zc + 0.030}, {0.0733, zc + 0.060}}, {0.0, 0.03, 0.10, 0.0}, t,
                 FootRing(0.030, 0.006, 0.004, 0.0025));
   }
   if (name == "cereal_bowl_conical") {

@@ -8,6 +8,7 @@
 #include <catch2/catch.hpp>
 
 #include "assets/asset_checks.h"
+#include "common/test_util.h"
 #include "dishload/assets/kitchen.h"
 #include "dishload/core/error.h"
 #include "dishload/geometry/mass_properties.h"
@@ -38,7 +39,7 @@ const std::vector<Spec>& Specs() {
       {"salad_plate", ItemClass::kPlate, 0.210, 0.020, 0.0028, 0.20, 0.45},
       {"saucer", ItemClass::kSaucer, 0.150, 0.021, 0.0030, 0.08, 0.25},
       {"soup_bowl", ItemClass::kBowl, 0.200, 0.052, 0.0035, 0.25, 0.60},
-      {"cereal_bowl", ItemClass::kBowl, 0.150, 0.067, 0.0035, 0.18, 0.45},
+      {"cereal_bowl", ItemClass::kBowl, 0.150, 0.066, 0.0035, 0.18, 0.45},
       {"cereal_bowl_conical", ItemClass::kBowl, 0.160, 0.073, 0.0040, 0.20, 0.55},
       {"mug", ItemClass::kMug, 0.080, 0.095, 0.0, 0.22, 0.45},
       {"mug_tapered", ItemClass::kMug, 0.086, 0.105, 0.0, 0.20, 0.45},
@@ -222,4 +223,15 @@ TEST_CASE("kitchen: print statistics", "[.][stats]") {
                 item.profile.size(), item.mesh.num_triangles(), bhi.x() - blo.x(), hi.z(), v,
                 item.material.density * (v - item.overlap_volume), 2e3 * v / item.mesh.CalcArea(), item.overlap_volume);
   }
+}
+
+TEST_CASE("kitchen: dump profiles", "[.][profiles]") {
+  std::FILE* f = std::fopen((dishload::test::ScratchDir() + "/profiles.txt").c_str(), "w");
+  for (const std::string& name : dishload::KitchenItemNames()) {
+    const KitchenItem item = dishload::MakeKitchenItem(name);
+    std::fprintf(f, "item %s\n", name.c_str());
+    for (const Vector2d& p : item.profile) std::fprintf(f, "%.6f %.6f\n", p.x(), p.y());
+    for (const Vector3d& p : item.handle_path) std::fprintf(f, "h %.6f %.6f\n", p.x(), p.z());
+  }
+  std::fclose(f);
 }
