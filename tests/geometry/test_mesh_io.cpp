@@ -334,6 +334,56 @@ TEST_CASE("mesh_io: OBJ polygons, negative indices and texture/normal references
   CHECK(m.CalcArea() == Approx(1.5).epsilon(1e-15));
 }
 
+TEST_CASE("mesh_io: PLY in ascii and big endian, with extra properties and elements", "[geometry][mesh_io]") {
+  // A unit square as one quad: vertices with normals and colours, faces with a second list, an extra element.
+  const std::string header_tail =
+      "comment written by hand\n"
+      "element vertex 4\nproperty float nx\nproperty double x\nproperty double y\nproperty double z\n"
+      "property uchar red\n"
+      "element face 1\nproperty list uchar uint vertex_indices\nproperty list uchar float texcoord\n"
+      "element edge 1\nproperty int vertex1\nproperty int vertex2\nend_header\n";
+  const double xyz[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.125}, {0, 1, 0}};
+  const std::string ascii_path = Scratch("square_ascii.ply");
+  {
+    std::ostringstream os;
+    os << "ply\nformat ascii 1.0\n" << header_tail;
+    for (const auto& v : xyz) os << "0.5 " << v[0] << " " << v[1] << " " << v[2] << " 255\n";
+    os << "4 0 1 2 3 2 0.5 0.5\n0 1\n";
+    WriteFile(ascii_path, os.str());
+  }
+  const std::string big_path = Scratch("square_big_endian.ply");
+  {
+    std::string out = "ply\r\nformat binary_big_endian 1.0\n" + header_tail;
+    auto put_be = [&out](auto value) {
+      char b[sizeof(value)];
+      std::memcpy(b, &value, sizeof(value));
+      for (int i = static_cast<int>(sizeof(value)) - 1; i >= 0; --i) out += b[i];
+    };
+    for (const auto& v : xyz) {
+      put_be(0.5f);
+      for (int a = 0; a < 3; ++a) put_be(v[a]);
+      put_be(static_cast<std::uint8_t>(255));
+    }
+    put_be(static_cast<std::uint8_t>(4));
+    for (std::uint32_t i = 0; i < 4; ++i) put_be(i);
+    put_be(static_cast<std::uint8_t>(2));
+    put_be(0.5f);
+    put_be(0.5f);
+    put_be(std::int32_t{0});
+    put_be(std::int32_t{1});
+    WriteFile(big_path, out);
+  }
+  for (const std::string& path : {ascii_path, big_path}) {
+    CAPTURE(path);
+    const TriangleMesh m = LoadMesh(path);
+    REQUIRE(m.num_vertices() == 4);
+    REQUIRE(m.num_triangles() == 2);
+    for (int v = 0; v < 4; ++v) CHECK(m.vertices[v] == Eigen::Vector3d(xyz[v][0], xyz[v][1], xyz[v][2]));
+    CHECK(m.triangles[0] == Eigen::Vector3i(0, 1, 2));
+    CHECK(m.triangles[1] == Eigen::Vector3i(0, 2, 3));
+  }
+}
+
 TEST_CASE("mesh_io: Collada honours its unit, keeps its axes, applies and merges node transforms",
           "[geometry][mesh_io]") {
   // A box in centimetres (edges 30 x 20 x 10 cm), Z up, instanced twice: translated by (100, 0, 0) cm and

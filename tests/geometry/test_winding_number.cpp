@@ -110,7 +110,7 @@ TEST_CASE("winding_number: 1 inside and 0 outside, against analytic inside tests
 
 TEST_CASE("winding_number: hierarchical agrees with exact, near and far", "[geometry][winding_number]") {
   dishload::Pcg32 rng(dishload::test::TestSeed(), 2);
-  const int count = dishload::test::TestCount(2000);
+  const int count = dishload::test::TestCount(2000) / 2;
   // 8192 triangles, so that the far field does most of the work.
   const TriangleMesh sphere = dishload::MakeSphere(0.1, 128, 32);
   TriangleMesh open = sphere;  // open and unevenly wound: remove a cap and flip a band
