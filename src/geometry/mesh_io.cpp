@@ -274,19 +274,18 @@ class PlyReader {
 };
 
 RawMesh ReadPly(const std::string& path, const std::string& text) {
-  // Header: lines up to "end_header".
-  const std::size_t header_end = text.find("end_header");
-  if (text.compare(0, 3, "ply") != 0 || header_end == std::string::npos) {
-    throw FileError(path, "not a PLY file (no 'ply' magic or no 'end_header')");
-  }
-  std::size_t data = text.find('\n', header_end);
-  data = data == std::string::npos ? text.size() : data + 1;
-  std::istringstream header(text.substr(0, header_end));
-  std::string line;
+  // Header: the lines from "ply" up to the line "end_header"; the data starts right after that line.
+  if (text.compare(0, 3, "ply") != 0) throw FileError(path, "not a PLY file (it does not start with 'ply')");
   int format = -1;
   std::vector<PlyElement> elements;
   int line_number = 0;
-  while (std::getline(header, line)) {
+  std::size_t pos = 0;
+  bool ended = false;
+  while (pos < text.size() && !ended) {
+    std::size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) eol = text.size();
+    std::string line = text.substr(pos, eol - pos);
+    pos = eol + 1;
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
@@ -295,7 +294,9 @@ RawMesh ReadPly(const std::string& path, const std::string& text) {
     auto fail = [&](const std::string& what) {
       throw FileError(path, "header line " + std::to_string(line_number) + ": " + what + ": '" + line + "'");
     };
-    if (word == "format") {
+    if (word == "end_header") {
+      ended = true;
+    } else if (word == "format") {
       std::string f;
       ls >> f;
       if (f == "ascii") {
@@ -326,8 +327,12 @@ RawMesh ReadPly(const std::string& path, const std::string& text) {
         if (!ParsePlyType(type, &p.type)) fail("unknown property type");
       }
       elements.back().properties.push_back(p);
+    } else if (line_number > 1 && word != "comment" && word != "obj_info" && !word.empty()) {
+      fail("unknown header keyword");
     }
   }
+  if (!ended) throw FileError(path, "not a PLY file, or a truncated one (no 'end_header' line)");
+  const std::size_t data = std::min(pos, text.size());
   if (format < 0) throw FileError(path, "PLY header has no format line");
 
   RawMesh raw;

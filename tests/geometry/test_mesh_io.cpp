@@ -511,6 +511,9 @@ TEST_CASE("mesh_io: bad files throw FileError naming the file", "[geometry][mesh
   const std::string no_ply = Scratch("not_a.ply");
   WriteFile(no_ply, "solid box\nendsolid\n");
   ExpectFileError(no_ply, "not a PLY file");
+  const std::string header_cut = Scratch("header_cut.ply");
+  WriteFile(header_cut, ply.substr(0, ply.find("element face")));
+  ExpectFileError(header_cut, "no 'end_header' line");
   // A DAE without any geometry, an STL that only has a header.
   const std::string empty_dae = Scratch("no_geometry.dae");
   WriteFile(empty_dae,
