@@ -41,12 +41,12 @@ Eigen::Quaterniond CalcPlacingRotation(ItemClass c) {
   switch (c) {
     case ItemClass::kPlate:
     case ItemClass::kSaucer:
-      return Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitY()));
+      return Eigen::Quaterniond(std::sqrt(0.5), 0.0, std::sqrt(0.5), 0.0);  // Ry(90 deg), exact
     case ItemClass::kBowl:
     case ItemClass::kMug:
     case ItemClass::kGlass:
     case ItemClass::kTumbler:
-      return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+      return Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0);  // Rx(180 deg), exact
   }
   return Eigen::Quaterniond::Identity();
 }

@@ -56,9 +56,13 @@ std::string Resolve(const std::string& base_file, const std::string& relative) {
   return (fs::path(base_file).parent_path() / p).lexically_normal().string();
 }
 
+// The shortest %g form that reads back to exactly v (at most 17 significant digits).
 std::string Format(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 

@@ -258,3 +258,9 @@ TEST_CASE("dishwasher: rack cloud lies on the visible wire surfaces, determinist
   CHECK(same);
   CHECK_THROWS_AS(dishload::SampleRackCloud(rack, 0, 1), dishload::InvalidInput);
 }
+
+TEST_CASE("dishwasher: dump wire lists", "[.][wires]") {
+  for (const Dishwasher& dw : dishload::MakeDishwashers()) {
+    for (const Rack& rack : dw.racks) dishload::SaveWires(dishload::test::ScratchDir() + "/" + dw.name + "_" + rack.name + ".csv", rack);
+  }
+}
