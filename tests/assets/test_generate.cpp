@@ -1,19 +1,26 @@
 // The committed asset database (assets/ in the source tree) is exactly what the generator makes: a fresh
 // run into a scratch directory produces the same set of files with the same bytes; a second run with a
-// different thread count changes nothing either.
+// different thread count changes nothing either. And the committed files read back consistently.
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <omp.h>
 
 #include <catch2/catch.hpp>
 
 #include "common/test_util.h"
+#include "dishload/assets/dishwasher.h"
 #include "dishload/assets/generate.h"
+#include "dishload/assets/kitchen.h"
+#include "dishload/assets/scene.h"
+#include "dishload/geometry/cloud_io.h"
+#include "dishload/geometry/mesh_check.h"
+#include "dishload/geometry/mesh_io.h"
 
 namespace fs = std::filesystem;
 
@@ -63,4 +70,60 @@ TEST_CASE("generate: committed assets are byte-identical to a fresh run", "[asse
   dishload::GenerateAssets(out1.string());
   omp_set_num_threads(threads);
   CheckSameTree(out, out1);
+}
+
+// The committed files read back with the library's own readers into what the generators make.
+TEST_CASE("generate: committed meshes, clouds and wire lists load back consistently", "[assets][generate]") {
+  const fs::path root = dishload::test::SourcePath("assets");
+  const std::vector<dishload::ObjectInfo> manifest = dishload::LoadManifest((root / "objects/manifest.csv").string());
+  for (const dishload::ObjectInfo& o : manifest) {
+    CAPTURE(o.name);
+    const dishload::KitchenItem item = dishload::MakeKitchenItem(o.name);
+    const dishload::TriangleMesh mesh = dishload::LoadMesh(o.mesh_path);
+    CHECK(mesh.num_triangles() == item.mesh.num_triangles());
+    const dishload::MeshReport report = dishload::CheckMesh(mesh);
+    CHECK(report.is_watertight());
+    CHECK(report.num_components == static_cast<int>(item.components.size()));
+    CHECK(report.signed_volume - item.overlap_volume == Approx(o.volume).epsilon(1e-9));
+    CHECK(o.mass == Approx(o.density * o.volume).epsilon(1e-12));
+  }
+  for (const dishload::Dishwasher& dw : dishload::MakeDishwashers()) {
+    for (const dishload::Rack& rack : dw.racks) {
+      CAPTURE(dw.name, rack.name);
+      const fs::path dir = root / "dishwashers" / dw.name;
+      const std::vector<dishload::Wire> wires = dishload::LoadWires((dir / (rack.name + "_wires.csv")).string());
+      REQUIRE(wires.size() == rack.wires.size());
+      bool same = true;
+      for (size_t i = 0; i < wires.size(); ++i) {
+        same = same && wires[i].p_WA == rack.wires[i].p_WA && wires[i].p_WB == rack.wires[i].p_WB &&
+               wires[i].radius == rack.wires[i].radius && wires[i].kind == rack.wires[i].kind &&
+               wires[i].row == rack.wires[i].row;
+      }
+      CHECK(same);
+      const dishload::TriangleMesh mesh = dishload::LoadMesh((dir / (rack.name + "_rack.ply")).string());
+      CHECK(mesh.num_triangles() == 48 * static_cast<int>(wires.size()));
+      Eigen::Vector3d lo, hi, wlo = Eigen::Vector3d::Constant(1e9), whi = Eigen::Vector3d::Constant(-1e9);
+      mesh.CalcBounds(&lo, &hi);
+      for (const dishload::Wire& w : wires) {
+        for (const Eigen::Vector3d& p : {w.p_WA, w.p_WB}) {
+          wlo = wlo.cwiseMin(p - Eigen::Vector3d::Constant(w.radius));
+          whi = whi.cwiseMax(p + Eigen::Vector3d::Constant(w.radius));
+        }
+      }
+      // The mesh lies within the wires' end points padded by their radius in every axis, and reaches that
+      // box to within one wire radius (2.5 mm at most): an axis-aligned wire only reaches its end cap.
+      CHECK(((lo - wlo).array() >= -1e-12).all());
+      CHECK(((whi - hi).array() >= -1e-12).all());
+      CHECK((lo - wlo).maxCoeff() <= 0.0025 + 1e-9);
+      CHECK((whi - hi).maxCoeff() <= 0.0025 + 1e-9);
+      const dishload::PointCloud cloud = dishload::LoadPointCloud((dir / (rack.name + "_cloud.pcd")).string());
+      CHECK(cloud.has_normals());
+      CHECK(cloud.size() >= (rack.name == "lower" ? 100000 : 50000));
+      int outside = 0;
+      for (const Eigen::Vector3d& p : cloud.points) {
+        if (((p - lo).array() < -1e-6).any() || ((hi - p).array() < -1e-6).any()) ++outside;
+      }
+      CHECK(outside == 0);
+    }
+  }
 }
