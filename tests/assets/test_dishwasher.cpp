@@ -14,6 +14,7 @@
 #include "assets/asset_checks.h"
 #include "common/test_util.h"
 #include "dishload/assets/dishwasher.h"
+#include "dishload/assets/kitchen.h"
 #include "dishload/core/error.h"
 
 using dishload::Dishwasher;
@@ -262,5 +263,23 @@ TEST_CASE("dishwasher: rack cloud lies on the visible wire surfaces, determinist
 TEST_CASE("dishwasher: dump wire lists", "[.][wires]") {
   for (const Dishwasher& dw : dishload::MakeDishwashers()) {
     for (const Rack& rack : dw.racks) dishload::SaveWires(dishload::test::ScratchDir() + "/" + dw.name + "_" + rack.name + ".csv", rack);
+  }
+}
+
+TEST_CASE("dishwasher: plates and saucers fit the lower racks' slots", "[assets][dishwasher]") {
+  // A plate stands on its rim between two neighbouring tines: the clear gap (spacing minus one wire
+  // diameter) must exceed the plate's overall height (its extent along the row once placed), and the
+  // plate must clear the upper rack.
+  for (const Dishwasher& dw : dishload::MakeDishwashers()) {
+    const Rack& lower = dw.rack("lower");
+    for (const std::string& name : dishload::KitchenItemNames()) {
+      const dishload::KitchenItem item = dishload::MakeKitchenItem(name);
+      if (item.item_class != dishload::ItemClass::kPlate && item.item_class != dishload::ItemClass::kSaucer) continue;
+      CAPTURE(dw.name, name);
+      Vector3d lo, hi;
+      item.mesh.CalcBounds(&lo, &hi);
+      for (const TineRow& row : lower.rows) CHECK(row.spacing - 2.0 * row.radius > hi.z() + 0.005);
+      if (dw.racks.size() > 1) CHECK(dw.rack("upper").p_WO.z() > lower.floor_top_z + (hi.x() - lo.x()) + 0.02);
+    }
   }
 }

@@ -18,8 +18,11 @@ using dishload::ObjectInfo;
 
 namespace {
 
+// Each test case works in its own directory: CTest runs the cases as parallel processes.
+std::string g_case_dir = "scene_test";
+
 std::string Scratch(const std::string& name) {
-  const fs::path dir = fs::path(dishload::test::ScratchDir()) / "scene_test";
+  const fs::path dir = fs::path(dishload::test::ScratchDir()) / g_case_dir;
   fs::create_directories(dir);
   return (dir / name).string();
 }
@@ -46,8 +49,9 @@ void CheckFileError(F f, const std::string& path, const std::string& needle) {
 
 const char* kRow = "plate_a,plate,porcelain,a.obj,2400,1e-4,0.24,0.4,0.70710678118654757,0,0.70710678118654757,0\n";
 
-// A small valid setup in the scratch directory: a manifest with two objects and a scene pointing at it.
-void WriteFixture() {
+// A small valid setup in the case's scratch directory: mesh stand-ins and a manifest with two objects.
+void WriteFixture(const std::string& case_dir) {
+  g_case_dir = case_dir;
   for (const char* f : {"a.obj", "b.obj", "rack.ply", "cloud.pcd", "wires.csv"}) Write(Scratch(f), "x\n");
   Write(Scratch("manifest.csv"), std::string("# comment\n\n") + dishload::ManifestHeader() + "\n" + kRow +
                                      "mug_b,mug,porcelain,b.obj,2400,1.25e-4,0.3,0.4,0,1,0,0\n");
@@ -99,7 +103,7 @@ TEST_CASE("scene: the committed manifest lists every item with its class, mass a
 }
 
 TEST_CASE("scene: manifest save and load round-trip exactly", "[assets][scene]") {
-  WriteFixture();
+  WriteFixture("scene_round_trip");
   std::vector<ObjectInfo> objects = dishload::LoadManifest(Scratch("manifest.csv"));
   REQUIRE(objects.size() == 2);
   CHECK(objects[1].item_class == dishload::ItemClass::kMug);
@@ -115,7 +119,7 @@ TEST_CASE("scene: manifest save and load round-trip exactly", "[assets][scene]")
 }
 
 TEST_CASE("scene: a valid scene resolves paths and objects in order", "[assets][scene]") {
-  WriteFixture();
+  WriteFixture("scene_valid_scene");
   Write(Scratch("ok.scene"), SceneText("mug_b,plate_a", "dishwasher_offset = 0.5 -1 2e-1\n"));
   const dishload::Scene s = dishload::LoadScene(Scratch("ok.scene"));
   REQUIRE(s.objects.size() == 2);
@@ -126,7 +130,7 @@ TEST_CASE("scene: a valid scene resolves paths and objects in order", "[assets][
 }
 
 TEST_CASE("scene: bad scene files throw FileError naming the file and line", "[assets][scene]") {
-  WriteFixture();
+  WriteFixture("scene_bad_scene");
   const std::string p = Scratch("bad.scene");
   auto load = [&] { dishload::LoadScene(p); };
   CheckFileError([&] { dishload::LoadScene(Scratch("missing.scene")); }, Scratch("missing.scene"), "cannot open");
@@ -152,7 +156,7 @@ TEST_CASE("scene: bad scene files throw FileError naming the file and line", "[a
 }
 
 TEST_CASE("scene: bad manifests throw FileError naming the file and line", "[assets][scene]") {
-  WriteFixture();
+  WriteFixture("scene_bad_manifest");
   const std::string p = Scratch("bad_manifest.csv");
   auto load = [&] { dishload::LoadManifest(p); };
   const std::string header = std::string(dishload::ManifestHeader()) + "\n";
