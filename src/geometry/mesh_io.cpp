@@ -74,6 +74,73 @@ std::string ReadWholeFile(const std::string& path) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
+// Polygons
+// ---------------------------------------------------------------------------------------------------------
+
+// Appends the triangles of polygon `poly` (indices into `vertices`, in order around it). Ear clipping in
+// the plane of the polygon's Newell normal, so concave polygons come out right; for a convex polygon the
+// result is the fan from its first vertex. A degenerate or self-intersecting remainder is fanned.
+void TriangulatePolygon(const std::vector<Eigen::Vector3d>& vertices, const std::vector<int>& poly,
+                        std::vector<Eigen::Vector3i>* out) {
+  const int n = static_cast<int>(poly.size());
+  if (n == 3) {
+    out->emplace_back(poly[0], poly[1], poly[2]);
+    return;
+  }
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d& a = vertices[poly[i]];
+    const Eigen::Vector3d& b = vertices[poly[(i + 1) % n]];
+    normal += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                              (a.x() - b.x()) * (a.y() + b.y()));
+  }
+  std::vector<int> idx(n);
+  for (int i = 0; i < n; ++i) idx[i] = i;
+  auto fan = [&]() {
+    for (std::size_t k = 1; k + 1 < idx.size(); ++k) out->emplace_back(poly[idx[0]], poly[idx[k]], poly[idx[k + 1]]);
+  };
+  int axis = 0;
+  normal.cwiseAbs().maxCoeff(&axis);
+  if (!(normal[axis] != 0.0) || !normal.allFinite()) {
+    fan();
+    return;
+  }
+  // Drop the normal's largest axis; keep the projected polygon counter-clockwise.
+  int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  if (normal[axis] < 0) std::swap(u, v);
+  std::vector<Eigen::Vector2d> p(n);
+  for (int i = 0; i < n; ++i) p[i] = Eigen::Vector2d(vertices[poly[i]][u], vertices[poly[i]][v]);
+  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  while (idx.size() > 3) {
+    const int m = static_cast<int>(idx.size());
+    bool clipped = false;
+    for (int step = 1; step <= m && !clipped; ++step) {
+      const int k = step % m;
+      const int i0 = idx[(k + m - 1) % m], i1 = idx[k], i2 = idx[(k + 1) % m];
+      if (cross(p[i1] - p[i0], p[i2] - p[i1]) <= 0.0) continue;  // reflex or flat corner
+      bool empty = true;
+      for (const int j : idx) {
+        if (j == i0 || j == i1 || j == i2) continue;
+        if (cross(p[i1] - p[i0], p[j] - p[i0]) >= 0.0 && cross(p[i2] - p[i1], p[j] - p[i1]) >= 0.0 &&
+            cross(p[i0] - p[i2], p[j] - p[i2]) >= 0.0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      out->emplace_back(poly[i0], poly[i1], poly[i2]);
+      idx.erase(idx.begin() + k);
+      clipped = true;
+    }
+    if (!clipped) {
+      fan();
+      return;
+    }
+  }
+  out->emplace_back(poly[idx[0]], poly[idx[1]], poly[idx[2]]);
+}
+
+// ---------------------------------------------------------------------------------------------------------
 // OBJ (our own reader, in double precision)
 // ---------------------------------------------------------------------------------------------------------
 
@@ -149,8 +216,7 @@ RawMesh ReadObj(const std::string& path, const std::string& text) {
         polygon.push_back(static_cast<int>(resolved));
       }
       if (polygon.size() < 3) fail("a face needs at least three vertices");
-      // Fan triangulation (exact for triangles and convex polygons, which is what exporters write).
-      for (std::size_t k = 1; k + 1 < polygon.size(); ++k) raw.triangles.emplace_back(polygon[0], polygon[k], polygon[k + 1]);
+      TriangulatePolygon(raw.vertices, polygon, &raw.triangles);
     }
   }
   if (raw.triangles.empty()) {
@@ -336,6 +402,7 @@ RawMesh ReadPly(const std::string& path, const std::string& text) {
   if (format < 0) throw FileError(path, "PLY header has no format line");
 
   RawMesh raw;
+  std::vector<std::vector<int>> faces;
   PlyReader reader(path, text, data, format);
   for (const PlyElement& e : elements) {
     const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
@@ -377,7 +444,7 @@ RawMesh ReadPly(const std::string& path, const std::string& text) {
               throw FileError(path, "face " + std::to_string(i) + " has " + std::to_string(polygon.size()) +
                                         " vertices; a face needs at least three");
             }
-            for (std::size_t m = 1; m + 1 < polygon.size(); ++m) raw.triangles.emplace_back(polygon[0], polygon[m], polygon[m + 1]);
+            faces.push_back(polygon);
           }
         } else {
           const double value = reader.Read(p.type, is_vertex ? "a vertex" : "an element");
@@ -390,13 +457,14 @@ RawMesh ReadPly(const std::string& path, const std::string& text) {
     }
   }
   const int nv = static_cast<int>(raw.vertices.size());
-  for (std::size_t f = 0; f < raw.triangles.size(); ++f) {
-    const Eigen::Vector3i& t = raw.triangles[f];
-    if ((t.array() < 0).any() || (t.array() >= nv).any()) {
-      std::ostringstream os;
-      os << "face " << f << " indexes (" << t.transpose() << ") outside the " << nv << " vertices";
-      throw FileError(path, os.str());
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    for (const int index : faces[f]) {
+      if (index < 0 || index >= nv) {
+        throw FileError(path, "face " + std::to_string(f) + " uses vertex " + std::to_string(index) +
+                                  ", outside the " + std::to_string(nv) + " vertices");
+      }
     }
+    TriangulatePolygon(raw.vertices, faces[f], &raw.triangles);
   }
   if (raw.triangles.empty()) {
     throw FileError(path, "contains no triangles (" + std::to_string(nv) + " vertices)");

@@ -332,6 +332,21 @@ TEST_CASE("mesh_io: OBJ polygons, negative indices and texture/normal references
   CHECK(m.triangles[1] == Eigen::Vector3i(0, 2, 3));
   CHECK(m.triangles[2] == Eigen::Vector3i(4, 5, 6));
   CHECK(m.CalcArea() == Approx(1.5).epsilon(1e-15));
+
+  // A concave L (area 3) starting at a corner that cannot see the whole polygon: a fan from there would
+  // cover the notch; ear clipping gives four triangles, all facing +z, covering exactly the L. In the
+  // plane x = 1 with the normal along +x, to exercise the projection.
+  const std::string l_path = Scratch("concave_l.obj");
+  WriteFile(l_path,
+            "v 1 2 1\nv 1 1 1\nv 1 1 2\nv 1 0 2\nv 1 0 0\nv 1 2 0\n"
+            "f 1 2 3 4 5 6\n");
+  const TriangleMesh l = LoadMesh(l_path);
+  REQUIRE(l.num_triangles() == 4);
+  CHECK(l.CalcArea() == Approx(3.0).epsilon(1e-15));
+  for (int f = 0; f < 4; ++f) {
+    CAPTURE(f);
+    CHECK((l.corner(f, 1) - l.corner(f, 0)).cross(l.corner(f, 2) - l.corner(f, 0)).x() > 0.0);
+  }
 }
 
 TEST_CASE("mesh_io: PLY in ascii and big endian, with extra properties and elements", "[geometry][mesh_io]") {

@@ -25,7 +25,8 @@ struct MeshLoadOptions {
 ///  - ".obj" and ".ply" (ascii, binary little and big endian) are read by our own parsers, in double
 ///    precision: Debian's assimp is built with single-precision ai_real, which would round every
 ///    coordinate to float and break exact save/load round trips. OBJ polygons and PLY faces with more than
-///    three corners are fan-triangulated (exact for convex polygons); OBJ negative indices are supported;
+///    three corners are triangulated by ear clipping in their plane (concave ones too; a convex polygon
+///    becomes the fan from its first corner); OBJ negative indices are supported;
 ///    texture coordinates, normals, groups and materials are ignored.
 ///  - everything else (STL ascii and binary, DAE, glTF/GLB, FBX, 3DS, ...) through assimp (triangulated;
 ///    coordinates are single precision there), with node transforms composed in double precision; a
