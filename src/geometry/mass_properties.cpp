@@ -5,6 +5,8 @@
 #include <sstream>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "dishload/core/error.h"
 #include "dishload/core/log.h"
 #include "dishload/geometry/mesh_check.h"
@@ -116,7 +118,11 @@ MassProperties VoxelFallback(const TriangleMesh& mesh, const MeshReport& report,
   for (int k = 0; k < 3; ++k) n[k] = std::max(1, static_cast<int>(std::ceil(kCoarseCells * extent[k] / longest)));
   const Eigen::Vector3d h = extent.cwiseQuotient(n.cast<double>()).cwiseMax(longest / kCoarseCells * 1e-9);
 
-  const WindingNumberTree tree = WindingNumberTree::Build(mesh);
+  // Only the side of 1/2 matters here, so the tree's default accuracy is more than needed: beta = 2 (max
+  // error about 7e-3, see winding_number.h) is twice as fast.
+  WindingNumberTreeConfig tree_config;
+  tree_config.beta = 2.0;
+  const WindingNumberTree tree = WindingNumberTree::Build(mesh, tree_config);
   const int num_coarse = n.x() * n.y() * n.z();
   auto index = [&](int i, int j, int k) { return (k * n.y() + j) * n.x() + i; };
   auto centre = [&](int i, int j, int k) {
@@ -203,8 +209,8 @@ MassProperties VoxelFallback(const TriangleMesh& mesh, const MeshReport& report,
      << " triangles) is not watertight, so its mass properties come from the region where its winding number "
         "exceeds 1/2, on a "
      << n.x() << "x" << n.y() << "x" << n.z() << " voxel grid refined " << kRefine << "x in " << refine.size()
-     << " surface cells (about 1% error for compact shapes, more for parts only a few cells of "
-     << (extent.maxCoeff() / (kCoarseCells * kRefine)) << " m thick): volume " << mp.volume << " m^3, mass " << mp.mass
+     << " surface cells of " << (longest / (kCoarseCells * kRefine))
+     << " m (about 1% error for compact shapes, more for parts only a few such cells thick): volume " << mp.volume << " m^3, mass " << mp.mass
      << " kg. Mesh problems:\n"
      << report.Summary();
   Warn(os.str());

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include <Eigen/Geometry>
+
 namespace dishload {
 namespace {
 
