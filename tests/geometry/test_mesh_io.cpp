@@ -232,9 +232,10 @@ TEST_CASE("mesh_io: OBJ and PLY round trips are exact and deterministic", "[geom
       CHECK(ReadFile(again) == bytes);
     }
   }
-  // The temporary files are gone.
+  // The temporary files are gone (only this test's files: others may be saving in parallel).
   for (const auto& entry : fs::directory_iterator(dishload::test::ScratchDir())) {
-    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("mesh_io_roundtrip", 0) == 0) CHECK(name.find(".tmp.") == std::string::npos);
   }
   CHECK(warnings.messages.empty());
 }
