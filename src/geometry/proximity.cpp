@@ -32,6 +32,12 @@ struct BoxW {
   Eigen::Vector3d half;    // half extents + margin + pad
 };
 
+// A triangle's corners and unit normal in M, gathered on first use in a call (contiguous, no indirection).
+struct TriM {
+  Eigen::Vector3d a, b, c, n;
+  int f;
+};
+
 struct Ball {
   Eigen::Vector3d center_M;
   double radius;
@@ -42,6 +48,8 @@ struct Ball {
 struct Workspace {
   std::vector<BoxW> boxes;
   std::vector<std::uint64_t> stamp;
+  std::vector<TriM> tris;  // by slot in MeshTree::ordered_triangles()
+  std::vector<std::uint64_t> tri_stamp;
   std::uint64_t call = 0;
   std::vector<int> active;  // stack of active mesh-node lists, one segment per traversal level
   std::array<Ball, 8> balls;
@@ -54,31 +62,64 @@ Workspace& GetWorkspace() {
   return ws;
 }
 
-// Separating-axis test between an axis-aligned box (centre a, half extents ha, in W) and an oriented box b
-// (in W): Gottschalk et al. 1996 with A's axes the identity, so R_AB = b.axes. The 1e-12 on |R| keeps
-// near-parallel edge axes from separating by rounding alone.
+// Overlap test between an axis-aligned box (centre a, half extents ha, in W) and an oriented box b (in W)
+// on the 6 face axes of the separating-axis theorem (Gottschalk et al. 1996, with A's axes the identity so
+// that R_AB = b.axes). Skipping the 9 edge-edge axes makes the test conservative (it may report overlap
+// for boxes that are separated only along an edge axis), which costs a little pruning, never correctness,
+// and is much cheaper. The 1e-12 on |R| is RAPID's guard against rounding.
 bool AabbObbOverlap(const Eigen::Vector3d& a, const Eigen::Vector3d& ha, const BoxW& b) {
   const Eigen::Matrix3d& R = b.axes;
   const Eigen::Vector3d t = b.center - a;
   const Eigen::Vector3d& hb = b.half;
-  Eigen::Matrix3d abs_R = R.cwiseAbs();
-  abs_R.array() += 1e-12;
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(t[i]) > ha[i] + hb.dot(abs_R.row(i))) return false;
+  const Eigen::Matrix3d abs_R = R.cwiseAbs().array() + 1e-12;
+  // A's axes: the world-aligned bounds of b against a.
+  if (((t.cwiseAbs() - abs_R * hb).array() > ha.array()).any()) return false;
+  // B's axes.
+  return !(((R.transpose() * t).cwiseAbs() - abs_R.transpose() * ha).array() > hb.array()).any();
+}
+
+// Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5); *on_face tells
+// whether it lies in the triangle's interior (then p - c is along the face normal). Returns |p - c|^2.
+double ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c, Eigen::Vector3d* closest, bool* on_face) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  *on_face = false;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) {
+    *closest = a;
+    return ap.squaredNorm();
   }
-  for (int j = 0; j < 3; ++j) {
-    if (std::abs(t.dot(R.col(j))) > ha.dot(abs_R.col(j)) + hb[j]) return false;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) {
+    *closest = b;
+    return bp.squaredNorm();
   }
-  for (int i = 0; i < 3; ++i) {
-    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
-    for (int j = 0; j < 3; ++j) {
-      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-      const double ra = ha[i1] * abs_R(i2, j) + ha[i2] * abs_R(i1, j);
-      const double rb = hb[j1] * abs_R(i, j2) + hb[j2] * abs_R(i, j1);
-      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb) return false;
-    }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    *closest = a + (d1 / (d1 - d3)) * ab;
+    return (p - *closest).squaredNorm();
   }
-  return true;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) {
+    *closest = c;
+    return cp.squaredNorm();
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    *closest = a + (d2 / (d2 - d6)) * ac;
+    return (p - *closest).squaredNorm();
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) {
+    *closest = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+    return (p - *closest).squaredNorm();
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  *closest = a + ab * (vb * denom) + ac * (vc * denom);
+  *on_face = true;
+  return (p - *closest).squaredNorm();
 }
 
 class Query {
@@ -109,6 +150,11 @@ class Query {
       ws_.stamp.resize(mesh_nodes_.size(), 0);
       ws_.boxes.resize(mesh_nodes_.size());
     }
+    const std::size_t num_slots = mesh.ordered_triangles().size();
+    if (ws_.tri_stamp.size() < num_slots) {
+      ws_.tri_stamp.resize(num_slots, 0);
+      ws_.tris.resize(num_slots);
+    }
     ws_.active.clear();
     ws_.num_balls = 0;
     ws_.next_ball = 0;
@@ -134,6 +180,16 @@ class Query {
       ws_.stamp[m] = ws_.call;
     }
     return ws_.boxes[m];
+  }
+
+  const TriM& Tri(int slot) {
+    if (ws_.tri_stamp[slot] != ws_.call) {
+      const int f = mesh_.ordered_triangles()[slot];
+      const TriangleMesh& mesh = mesh_.mesh();
+      ws_.tris[slot] = TriM{mesh.corner(f, 0), mesh.corner(f, 1), mesh.corner(f, 2), mesh_.face_normal(f), f};
+      ws_.tri_stamp[slot] = ws_.call;
+    }
+    return ws_.tris[slot];
   }
 
   bool Overlaps(int m, const CloudTreeNode& c) {
@@ -209,37 +265,80 @@ class Query {
     for (int s = c.first; s < c.first + c.count; ++s) Emit(s, mesh_.SignedDistance(ToM(positions_[s])));
   }
 
+  // The surface point nearest to p_M among the triangles of the active mesh leaves whose inflated boxes
+  // contain p_M (every triangle within the margin is in one of them), searched within `bound`. Returns
+  // false if none is within it.
+  bool NearestInLeaves(const Eigen::Vector3d& p_M, int begin, int end, double bound, Eigen::Vector3d* p_MC,
+                       double* distance, int* triangle, bool* on_face) {
+    double best = bound * bound;
+    bool found = false;
+    for (int k = begin; k < end; ++k) {
+      const MeshTreeNode& node = mesh_nodes_[ws_.active[k]];
+      const Obb& box = node.box;
+      if (!((box.axes.transpose() * (p_M - box.center)).cwiseAbs().array() <= box.half_extents.array() + (margin_ + pad_))
+               .all()) {
+        continue;
+      }
+      for (int t = node.first; t < node.first + node.count; ++t) {
+        const TriM& tri = Tri(t);
+        const double plane = tri.n.dot(p_M - tri.a);
+        if (plane * plane > best) continue;  // the plane distance bounds the triangle distance from below
+        Eigen::Vector3d q;
+        bool face = false;
+        const double d2 = ClosestOnTriangle(p_M, tri.a, tri.b, tri.c, &q, &face);
+        if (d2 < best || (!found && d2 <= best)) {
+          best = d2;
+          found = true;
+          *p_MC = q;
+          *triangle = tri.f;
+          *on_face = face;
+        }
+      }
+    }
+    if (found) *distance = std::sqrt(best);
+    return found;
+  }
+
   void Leaf(const CloudTreeNode& c, int begin, int end) {
+    // Warm start: the previous point Q of this leaf whose closest surface point is known at distance d_Q
+    // bounds this point's distance by d_Q + |P - Q| (neighbouring points are ~1 mm apart), a much tighter
+    // bound for the closest-point search than the margin.
+    bool have_prev = false;
+    Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
+    double d_prev = 0.0;
     for (int s = c.first; s < c.first + c.count; ++s) {
       const Eigen::Vector3d p_M = ToM(positions_[s]);
-      bool near = false;
-      for (int k = begin; k < end && !near; ++k) {
-        const Obb& box = mesh_nodes_[ws_.active[k]].box;
-        near = ((box.axes.transpose() * (p_M - box.center)).cwiseAbs().array() <=
-                box.half_extents.array() + (margin_ + pad_))
-                   .all();
+      double bound = margin_;
+      if (have_prev) bound = std::min(margin_, (d_prev + (p_M - p_prev).norm()) * (1.0 + 1e-12) + tiny_);
+      Eigen::Vector3d p_MC;
+      double distance = 0.0;
+      int triangle = -1;
+      bool on_face = false;
+      bool found = NearestInLeaves(p_M, begin, end, bound, &p_MC, &distance, &triangle, &on_face);
+      if (!found && bound < margin_) {  // rounding in the warm-start bound: cannot happen, but be safe
+        found = NearestInLeaves(p_M, begin, end, margin_, &p_MC, &distance, &triangle, &on_face);
       }
-      if (near) {
-        const std::optional<ClosestPointResult> cp = mesh_.ClosestPoint(p_M, margin_);
-        if (cp) {
-          SignedDistanceResult r;
-          if (cp->feature == MeshFeature::kFace && cp->distance > tiny_) {
-            // The pseudonormal of a face is its normal: the sign without a second, unbounded search (the
-            // same test as MeshTree::SignedDistance). The outward direction is then exactly the face normal,
-            // which (p - c) / d only approximates for small d.
-            const Eigen::Vector3d& n_f = mesh_.face_normal(cp->triangle);
-            const bool inside = (p_M - cp->p_MC).dot(n_f) < 0.0;
-            r.signed_distance = inside ? -cp->distance : cp->distance;
-            r.p_MC = cp->p_MC;
-            r.normal_M = n_f;
-            r.triangle = cp->triangle;
-            r.feature = cp->feature;
-          } else {
-            r = mesh_.SignedDistance(p_M);
-          }
-          if (r.signed_distance < margin_) Emit(s, r);
-          continue;
+      if (found) {
+        have_prev = true;
+        p_prev = p_M;
+        d_prev = distance;
+        SignedDistanceResult r;
+        if (on_face && distance > tiny_) {
+          // The pseudonormal of a face is its normal: the sign without an unbounded search (the same test as
+          // MeshTree::SignedDistance). The outward direction is then exactly the face normal, which
+          // (p - c) / d only approximates for small d.
+          const Eigen::Vector3d& n_f = mesh_.face_normal(triangle);
+          const bool inside = (p_M - p_MC).dot(n_f) < 0.0;
+          r.signed_distance = inside ? -distance : distance;
+          r.p_MC = p_MC;
+          r.normal_M = n_f;
+          r.triangle = triangle;
+          r.feature = MeshFeature::kFace;
+        } else {
+          r = mesh_.SignedDistance(p_M);  // an edge or vertex: MeshTree's pseudonormals decide
         }
+        if (r.signed_distance < margin_) Emit(s, r);
+        continue;
       }
       SignedDistanceResult sd;
       bool queried = false;
