@@ -265,20 +265,22 @@ class Query {
     for (int s = c.first; s < c.first + c.count; ++s) Emit(s, mesh_.SignedDistance(ToM(positions_[s])));
   }
 
-  // The surface point nearest to p_M among the triangles of the active mesh leaves whose inflated boxes
-  // contain p_M (every triangle within the margin is in one of them), searched within `bound`. Returns
-  // false if none is within it.
-  bool NearestInLeaves(const Eigen::Vector3d& p_M, int begin, int end, double bound, Eigen::Vector3d* p_MC,
+  // The surface point nearest to p_M among the triangles of the active mesh leaves (every triangle within
+  // the margin of the cloud leaf is in one of them), searched within `bound` <= margin. A leaf is skipped
+  // when its box is farther than the best distance so far, so it pays to try first the leaf `*hint` that
+  // held the previous point's answer (updated on return). Returns false if nothing is within `bound`.
+  bool NearestInLeaves(const Eigen::Vector3d& p_M, int begin, int end, double bound, int* hint, Eigen::Vector3d* p_MC,
                        double* distance, int* triangle, bool* on_face) {
     double best = bound * bound;
     bool found = false;
-    for (int k = begin; k < end; ++k) {
+    const int first = (*hint >= begin && *hint < end) ? *hint : begin;
+    for (int j = 0; j < end - begin; ++j) {
+      const int k = j == 0 ? first : (begin + j - 1 < first ? begin + j - 1 : begin + j);
       const MeshTreeNode& node = mesh_nodes_[ws_.active[k]];
       const Obb& box = node.box;
-      if (!((box.axes.transpose() * (p_M - box.center)).cwiseAbs().array() <= box.half_extents.array() + (margin_ + pad_))
-               .all()) {
-        continue;
-      }
+      const Eigen::Vector3d excess =
+          ((box.axes.transpose() * (p_M - box.center)).cwiseAbs() - box.half_extents).array().max(0.0) - pad_;
+      if (excess.cwiseMax(0.0).squaredNorm() > best) continue;  // lower bound on every triangle in the leaf
       for (int t = node.first; t < node.first + node.count; ++t) {
         const TriM& tri = Tri(t);
         const double plane = tri.n.dot(p_M - tri.a);
@@ -292,6 +294,7 @@ class Query {
           *p_MC = q;
           *triangle = tri.f;
           *on_face = face;
+          *hint = k;
         }
       }
     }
@@ -306,6 +309,7 @@ class Query {
     bool have_prev = false;
     Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
     double d_prev = 0.0;
+    int hint = begin;
     for (int s = c.first; s < c.first + c.count; ++s) {
       const Eigen::Vector3d p_M = ToM(positions_[s]);
       double bound = margin_;
@@ -314,9 +318,9 @@ class Query {
       double distance = 0.0;
       int triangle = -1;
       bool on_face = false;
-      bool found = NearestInLeaves(p_M, begin, end, bound, &p_MC, &distance, &triangle, &on_face);
+      bool found = NearestInLeaves(p_M, begin, end, bound, &hint, &p_MC, &distance, &triangle, &on_face);
       if (!found && bound < margin_) {  // rounding in the warm-start bound: cannot happen, but be safe
-        found = NearestInLeaves(p_M, begin, end, margin_, &p_MC, &distance, &triangle, &on_face);
+        found = NearestInLeaves(p_M, begin, end, margin_, &hint, &p_MC, &distance, &triangle, &on_face);
       }
       if (found) {
         have_prev = true;

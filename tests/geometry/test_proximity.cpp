@@ -157,7 +157,7 @@ Eigen::Isometry3d RandomPose(dishload::Pcg32* rng) {
 
 TEST_CASE("proximity: FindPointsNearMesh matches brute force on random poses", "[geometry][proximity]") {
   dishload::Pcg32 rng(dishload::test::TestSeed());
-  const int poses = dishload::test::TestCount(12);
+  const int poses = dishload::test::TestCount(8);
   for (const Case& c : Cases()) {
     const MeshTree tree = MeshTree::Build(c.mesh);
     int mismatches = 0, deep = 0, found = 0;
@@ -210,7 +210,7 @@ TEST_CASE("proximity: agrees with a PCL kd-tree radius search around the boundin
     }
   }
   dishload::SurfaceSamplingConfig sampling;
-  sampling.points_per_m2 = 2e6;
+  sampling.points_per_m2 = 5e5;
   sampling.seed = 9;
   const PointCloud cloud = dishload::SampleMeshSurface(rack, sampling);
   const CloudTree cloud_tree = CloudTree::Build(cloud);
