@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include <Eigen/Geometry>  // cross(): without it CalcArea leaves an undefined template instance
+
 namespace dishload {
 
 void TriangleMesh::Append(const TriangleMesh& other) {
