@@ -32,129 +32,128 @@ constexpr int kMedianDepth = 40;
 // Query stacks are fixed arrays of this size; the build guarantees depth + 2 <= kStackSize.
 constexpr int kStackSize = 128;
 
-// A node laid out for the queries: 128 bytes, two cache lines. Nodes are in depth-first preorder, so an
-// internal node's first child is the next node.
-struct PackedNode {
-  Eigen::Matrix3d R_BM;           // rows are the box axes (transpose of Obb::axes)
-  Eigen::Vector3d p_MC;           // box centre
-  Eigen::Vector3d half_extents;   // padded slightly (see Build)
-  int second_or_first{0};         // internal: index of the second child; leaf: first ordered triangle
-  int count{0};                   // leaf: number of triangles (> 0); internal: 0
+// The hierarchy laid out for the queries: one record per internal node holding the boxes of both its
+// children in structure-of-arrays form, so that the two lower bounds of a visit are computed together in
+// 2-wide SIMD (SSE2 / NEON through Eigen's Array2d) from 256 contiguous bytes. Records are in depth-first
+// preorder of their internal nodes.
+struct PairNode {
+  Eigen::Array2d c[3];  // box centres p_MC, component k of child j at c[k](j)
+  Eigen::Array2d r[9];  // R_BM (rows = box axes) row-major: r[3 i + k](j) = R_BM(i, k) of child j
+  Eigen::Array2d h[3];  // half extents, padded slightly (see Build)
+  int child[2]{0, 0};   // internal child: its record; leaf child: its first ordered triangle
+  int count[2]{0, 0};   // leaf child: number of triangles (> 0); internal child: 0
 };
-static_assert(sizeof(PackedNode) == 128, "PackedNode should be two cache lines");
+static_assert(sizeof(PairNode) == 256, "PairNode should be four cache lines");
 
-// A triangle laid out for the queries, in leaf order.
-struct PackedTri {
-  Eigen::Vector3d a, b, c;  // corners
-  Eigen::Vector3d n;        // unit normal
+// An item of work: a leaf (count > 0, child = first triangle) or an internal node (count == 0, child =
+// its record), with the lower bound (squared distance or ray entry t) it was queued with.
+struct Item {
+  int child{0};
+  int count{0};
+  double bound{0.0};
 };
 
-// Squared distance from p_MQ to the box: the lower bound the traversals prune with.
-inline double BoxDistanceSquared(const PackedNode& node, const Eigen::Vector3d& p_MQ) {
-  const Eigen::Vector3d p_BQ = node.R_BM * (p_MQ - node.p_MC);
-  const Eigen::Vector3d excess = (p_BQ.cwiseAbs() - node.half_extents).cwiseMax(0.0);
-  return excess.squaredNorm();
+// Squared distances from p_MQ to both child boxes of a record: the lower bounds the traversals prune with.
+inline Eigen::Array2d BoxDistanceSquared(const PairNode& n, const Eigen::Vector3d& p_MQ) {
+  const Eigen::Array2d dx = p_MQ.x() - n.c[0], dy = p_MQ.y() - n.c[1], dz = p_MQ.z() - n.c[2];
+  const Eigen::Array2d bx = n.r[0] * dx + n.r[1] * dy + n.r[2] * dz;
+  const Eigen::Array2d by = n.r[3] * dx + n.r[4] * dy + n.r[5] * dz;
+  const Eigen::Array2d bz = n.r[6] * dx + n.r[7] * dy + n.r[8] * dz;
+  const Eigen::Array2d ex = (bx.abs() - n.h[0]).max(0.0);
+  const Eigen::Array2d ey = (by.abs() - n.h[1]).max(0.0);
+  const Eigen::Array2d ez = (bz.abs() - n.h[2]).max(0.0);
+  return ex * ex + ey * ey + ez * ez;
 }
 
-// Closest point on a triangle, Ericson, Real-Time Collision Detection, section 5.1.5 (Voronoi regions of
-// the features, tested in order). Region codes: 0 face, 1..3 vertex A, B, C, 4 edge AB, 5 edge BC,
-// 6 edge CA. Returns the squared distance; fills the point and the barycentric coordinates (v, w) of B, C.
-struct TriPoint {
-  Eigen::Vector3d p{Eigen::Vector3d::Zero()};
-  double v{0.0}, w{0.0};
-  int region{0};
-};
-
-inline double ClosestOnTriangle(const PackedTri& t, const Eigen::Vector3d& p, TriPoint* out) {
-  const Eigen::Vector3d ab = t.b - t.a, ac = t.c - t.a, ap = p - t.a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.0 && d2 <= 0.0) {
-    out->p = t.a;
-    out->v = out->w = 0.0;
-    out->region = 1;
-    return ap.squaredNorm();
-  }
-  const Eigen::Vector3d bp = p - t.b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.0 && d4 <= d3) {
-    out->p = t.b;
-    out->v = 1.0;
-    out->w = 0.0;
-    out->region = 2;
-    return bp.squaredNorm();
-  }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-    const double v = d1 / (d1 - d3);
-    out->p = t.a + v * ab;
-    out->v = v;
-    out->w = 0.0;
-    out->region = 4;
-    return (p - out->p).squaredNorm();
-  }
-  const Eigen::Vector3d cp = p - t.c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.0 && d5 <= d6) {
-    out->p = t.c;
-    out->v = 0.0;
-    out->w = 1.0;
-    out->region = 3;
-    return cp.squaredNorm();
-  }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-    const double w = d2 / (d2 - d6);
-    out->p = t.a + w * ac;
-    out->v = 0.0;
-    out->w = w;
-    out->region = 6;
-    return (p - out->p).squaredNorm();
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    out->p = t.b + w * (t.c - t.b);
-    out->v = 1.0 - w;
-    out->w = w;
-    out->region = 5;
-    return (p - out->p).squaredNorm();
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  out->p = t.a + v * ab + w * ac;
-  out->v = v;
-  out->w = w;
-  out->region = 0;
-  // In the face region the distance is the plane distance; computing it so is exact to rounding even
-  // when the barycentric coordinates suffer cancellation for far points.
-  const double pd = t.n.dot(ap);
-  return pd * pd;
-}
-
-struct StackEntry {
-  int node;
-  double bound;  // squared distance lower bound (closest point) or entry t (ray)
-};
-
-// Ray-box slab test in the box frame. Returns the entry parameter in [t_lo, t_hi] or +inf for a miss.
-inline double RayBoxEntry(const PackedNode& node, const Eigen::Vector3d& p_MO, const Eigen::Vector3d& dir_M,
+// Ray-box slab test for child j of a record, in the box frame. Returns the entry parameter in
+// [t_lo, t_hi], or +inf for a miss.
+inline double RayBoxEntry(const PairNode& n, int j, const Eigen::Vector3d& p_MO, const Eigen::Vector3d& dir_M,
                           double t_lo, double t_hi) {
-  const Eigen::Vector3d o = node.R_BM * (p_MO - node.p_MC);
-  const Eigen::Vector3d d = node.R_BM * dir_M;
+  const Eigen::Vector3d d_MO(p_MO.x() - n.c[0](j), p_MO.y() - n.c[1](j), p_MO.z() - n.c[2](j));
   for (int i = 0; i < 3; ++i) {
-    const double h = node.half_extents[i];
-    if (d[i] == 0.0) {
-      if (std::abs(o[i]) > h) return kInf;
+    const Eigen::Vector3d row(n.r[3 * i](j), n.r[3 * i + 1](j), n.r[3 * i + 2](j));
+    const double o = row.dot(d_MO), d = row.dot(dir_M), h = n.h[i](j);
+    if (d == 0.0) {
+      if (std::abs(o) > h) return kInf;
       continue;
     }
-    const double inv = 1.0 / d[i];
-    double t0 = (-h - o[i]) * inv, t1 = (h - o[i]) * inv;
+    const double inv = 1.0 / d;
+    double t0 = (-h - o) * inv, t1 = (h - o) * inv;
     if (t0 > t1) std::swap(t0, t1);
     t_lo = std::max(t_lo, t0);
     t_hi = std::min(t_hi, t1);
     if (t_lo > t_hi) return kInf;
   }
   return t_lo;
+}
+
+// A triangle laid out for the queries, in leaf order: 128 bytes, with what the closest-point test needs
+// precomputed so that a test costs three dot products (plane distance and two edge projections).
+struct PackedTri {
+  Eigen::Vector3d a;       // corner A
+  Eigen::Vector3d ab, ac;  // B - A, C - A
+  Eigen::Vector3d n;       // unit normal
+  double aa{0.0}, abac{0.0}, cc{0.0};  // ab.ab, ab.ac, ac.ac
+  double det{0.0};                     // aa cc - abac^2 = |ab x ac|^2 > 0
+};
+static_assert(sizeof(PackedTri) == 128, "PackedTri should be two cache lines");
+
+// Closest point on a triangle, Ericson, Real-Time Collision Detection, section 5.1.5 (Voronoi regions of
+// the features, tested in order), with the six dot products reduced to two by the precomputed Gram
+// matrix: with d1 = ab.ap and d2 = ac.ap, ab.bp = d1 - aa, ac.bp = d2 - abac, ab.cp = d1 - abac,
+// ac.cp = d2 - cc, and Ericson's vc, vb, va simplify to aa d2 - abac d1, cc d1 - abac d2 and
+// det - vb - vc. Region codes: 0 face, 1..3 vertex A, B, C, 4 edge AB, 5 edge BC, 6 edge CA; (v, w) are
+// the barycentric coordinates of B and C.
+struct TriPoint {
+  double v{0.0}, w{0.0};
+  int region{0};
+};
+
+// Returns the squared distance, or +inf without filling `out` if the plane distance alone shows that it
+// exceeds `bound` (the caller's best so far).
+inline double TriangleDistanceSquared(const PackedTri& t, const Eigen::Vector3d& p, double bound, TriPoint* out) {
+  const Eigen::Vector3d ap = p - t.a;
+  const double pd = t.n.dot(ap);
+  if (pd * pd > bound) return kInf;
+  const double d1 = t.ab.dot(ap), d2 = t.ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) {
+    *out = {0.0, 0.0, 1};
+    return ap.squaredNorm();
+  }
+  const double d3 = d1 - t.aa, d4 = d2 - t.abac;
+  if (d3 >= 0.0 && d4 <= d3) {
+    *out = {1.0, 0.0, 2};
+    return (ap - t.ab).squaredNorm();
+  }
+  const double vc = t.aa * d2 - t.abac * d1;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double v = d1 / t.aa;
+    *out = {v, 0.0, 4};
+    return (ap - v * t.ab).squaredNorm();
+  }
+  const double d5 = d1 - t.abac, d6 = d2 - t.cc;
+  if (d6 >= 0.0 && d5 <= d6) {
+    *out = {0.0, 1.0, 3};
+    return (ap - t.ac).squaredNorm();
+  }
+  const double vb = t.cc * d1 - t.abac * d2;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double w = d2 / t.cc;
+    *out = {0.0, w, 6};
+    return (ap - w * t.ac).squaredNorm();
+  }
+  const double e43 = d4 - d3, e56 = d5 - d6;
+  const double va = t.det - vb - vc;
+  if (va <= 0.0 && e43 >= 0.0 && e56 >= 0.0) {
+    const double w = e43 / (e43 + e56);
+    *out = {1.0 - w, w, 5};
+    return (ap - t.ab - w * (t.ac - t.ab)).squaredNorm();
+  }
+  // Face region: the distance is the plane distance, exact to rounding even when the barycentric
+  // coordinates suffer cancellation for far points.
+  const double inv = 1.0 / t.det;
+  *out = {vb * inv, vc * inv, 0};
+  return pd * pd;
 }
 
 // Exact-position welding: canonical id per vertex (the smallest index with identical coordinates), so that
@@ -184,7 +183,8 @@ struct MeshTree::Impl {
   TriangleMesh mesh;
   MeshTreeConfig config;
   std::vector<MeshTreeNode> nodes;
-  std::vector<PackedNode> packed;
+  std::vector<PairNode> pairs;  // one per internal node
+  Item root;                     // the root as an item (a leaf if the mesh is small)
   std::vector<int> ordered;     // original triangle index of each leaf slot
   std::vector<PackedTri> tris;  // in leaf order
   std::vector<int> degenerate;
@@ -205,6 +205,21 @@ struct MeshTree::Impl {
   // --- queries ----------------------------------------------------------------------------------------
   // Returns the leaf slot of the closest triangle, or -1 if none is within sqrt(*best_d2).
   int Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint* best) const;
+  // The point of triangle f at tp, from the mesh's own corners (exactly a vertex in a vertex region).
+  Eigen::Vector3d PointOn(int f, const TriPoint& tp) const {
+    const Eigen::Vector3d& A = mesh.corner(f, 0);
+    const Eigen::Vector3d& B = mesh.corner(f, 1);
+    const Eigen::Vector3d& C = mesh.corner(f, 2);
+    switch (tp.region) {
+      case 1: return A;
+      case 2: return B;
+      case 3: return C;
+      case 4: return A + tp.v * (B - A);
+      case 5: return B + tp.w * (C - B);
+      case 6: return A + tp.w * (C - A);
+      default: return A + tp.v * (B - A) + tp.w * (C - A);
+    }
+  }
 };
 
 Obb MeshTree::Impl::FitNodeBox(int begin, int end) const {
@@ -415,26 +430,45 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
   // 1e-16 outside its box) cannot make a traversal skip a triangle on the box boundary.
   const double pad = 1e-13 * scale;
 
-  m.packed.resize(m.nodes.size());
-  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+  // Pair records, numbered in preorder of the internal nodes.
+  std::vector<int> record(m.nodes.size(), -1);
+  int num_records = 0;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (!m.nodes[i].is_leaf()) record[i] = num_records++;
+  auto as_item = [&](int i) {
     const MeshTreeNode& node = m.nodes[i];
-    PackedNode& p = m.packed[i];
-    p.R_BM = node.box.axes.transpose();
-    p.p_MC = node.box.center;
-    p.half_extents = node.box.half_extents.array() + pad;
-    if (node.is_leaf()) {
-      p.second_or_first = node.first;
-      p.count = node.count;
-    } else {
-      assert(node.left == static_cast<int>(i) + 1);
-      p.second_or_first = node.right;
-      p.count = 0;
+    return node.is_leaf() ? Item{node.first, node.count, 0.0} : Item{record[i], 0, 0.0};
+  };
+  m.root = as_item(0);
+  m.pairs.resize(num_records);
+  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+    if (record[i] < 0) continue;
+    PairNode& pn = m.pairs[record[i]];
+    const int children[2] = {m.nodes[i].left, m.nodes[i].right};
+    for (int j = 0; j < 2; ++j) {
+      const Obb& box = m.nodes[children[j]].box;
+      for (int k = 0; k < 3; ++k) {
+        pn.c[k](j) = box.center[k];
+        pn.h[k](j) = box.half_extents[k] + pad;
+        for (int l = 0; l < 3; ++l) pn.r[3 * k + l](j) = box.axes(l, k);  // R_BM = axes^T
+      }
+      const Item item = as_item(children[j]);
+      pn.child[j] = item.child;
+      pn.count[j] = item.count;
     }
   }
   m.tris.resize(m.ordered.size());
   for (std::size_t i = 0; i < m.ordered.size(); ++i) {
     const int f = m.ordered[i];
-    m.tris[i] = PackedTri{mesh.corner(f, 0), mesh.corner(f, 1), mesh.corner(f, 2), m.face_normals[f]};
+    PackedTri& t = m.tris[i];
+    t.a = mesh.corner(f, 0);
+    t.ab = mesh.corner(f, 1) - t.a;
+    t.ac = mesh.corner(f, 2) - t.a;
+    t.n = m.face_normals[f];
+    t.aa = t.ab.squaredNorm();
+    t.abac = t.ab.dot(t.ac);
+    t.cc = t.ac.squaredNorm();
+    t.det = t.ab.cross(t.ac).squaredNorm();  // not aa cc - abac^2: that cancels for slivers
   }
   // Build scratch no longer needed.
   m.centroids = {};
@@ -463,42 +497,41 @@ const Eigen::Vector3d& MeshTree::face_normal(int f) const {
 int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint* best) const {
   // Depth-first, nearest child first, pruned by the squared distance to each box (a lower bound on the
   // distance to every triangle below it). *best_d2 starts at the search bound; a triangle at exactly the
-  // bound still counts, hence `>` in the pruning tests.
-  std::array<StackEntry, kStackSize> stack;
+  // bound still counts, hence `>` in the pruning tests. The nearer child is visited at once, the farther
+  // pushed, so the stack holds at most one entry per level.
+  std::array<Item, kStackSize> stack;
   int top = 0;
   int best_slot = -1;
-  stack[top++] = {0, BoxDistanceSquared(packed[0], p)};
+  double d2_best = *best_d2;
   TriPoint tp;
-  while (top > 0) {
-    const StackEntry e = stack[--top];
-    if (e.bound > *best_d2) continue;
-    const PackedNode& node = packed[e.node];
-    if (node.count > 0) {
-      const int end = node.second_or_first + node.count;
-      for (int s = node.second_or_first; s < end; ++s) {
-        const PackedTri& t = tris[s];
-        const double pd = t.n.dot(p - t.a);  // plane distance: a lower bound, cheap
-        if (pd * pd > *best_d2) continue;
-        const double d2 = ClosestOnTriangle(t, p, &tp);
-        if (d2 < *best_d2 || (best_slot < 0 && d2 <= *best_d2)) {
-          *best_d2 = d2;
+  Item cur = root;
+  for (;;) {
+    if (cur.count > 0) {
+      const int end = cur.child + cur.count;
+      for (int s = cur.child; s < end; ++s) {
+        const double d2 = TriangleDistanceSquared(tris[s], p, d2_best, &tp);
+        if (d2 < d2_best || (best_slot < 0 && d2 <= d2_best)) {
+          d2_best = d2;
           *best = tp;
           best_slot = s;
         }
       }
-      continue;
-    }
-    const int c0 = e.node + 1, c1 = node.second_or_first;
-    const double b0 = BoxDistanceSquared(packed[c0], p), b1 = BoxDistanceSquared(packed[c1], p);
-    // Push the farther first so that the nearer is popped first.
-    if (b0 <= b1) {
-      if (b1 <= *best_d2) stack[top++] = {c1, b1};
-      if (b0 <= *best_d2) stack[top++] = {c0, b0};
     } else {
-      if (b0 <= *best_d2) stack[top++] = {c0, b0};
-      if (b1 <= *best_d2) stack[top++] = {c1, b1};
+      const PairNode& n = pairs[cur.child];
+      const Eigen::Array2d b = BoxDistanceSquared(n, p);
+      const int near = b[0] <= b[1] ? 0 : 1, far = 1 - near;
+      if (b[near] <= d2_best) {
+        if (b[far] <= d2_best) stack[top++] = {n.child[far], n.count[far], b[far]};
+        cur = {n.child[near], n.count[near], b[near]};
+        continue;
+      }
     }
+    // Pop the next node still worth visiting.
+    while (top > 0 && stack[top - 1].bound > d2_best) --top;
+    if (top == 0) break;
+    cur = stack[--top];
   }
+  *best_d2 = d2_best;
   return best_slot;
 }
 
@@ -513,7 +546,7 @@ std::optional<ClosestPointResult> MeshTree::ClosestPoint(const Eigen::Vector3d& 
   if (slot < 0) return std::nullopt;
   ClosestPointResult r;
   const int f = m.ordered[slot];
-  r.p_MC = tp.p;
+  r.p_MC = m.PointOn(f, tp);
   r.distance = std::sqrt(best_d2);
   r.triangle = f;
   r.barycentric = Eigen::Vector3d(1.0 - tp.v - tp.w, tp.v, tp.w);
@@ -564,47 +597,46 @@ std::optional<RayHit> MeshTree::Raycast(const Eigen::Vector3d& p_MO, const Eigen
   const Impl& m = *impl_;
   double best_t = max_t;
   int best_slot = -1;
-  std::array<StackEntry, kStackSize> stack;
+  // Nearest-entry-first depth-first traversal, pruned by each box's entry parameter.
+  std::array<Item, kStackSize> stack;
   int top = 0;
-  const double t_root = RayBoxEntry(m.packed[0], p_MO, direction, 0.0, best_t);
-  if (t_root < kInf) stack[top++] = {0, t_root};
-  while (top > 0) {
-    const StackEntry e = stack[--top];
-    if (e.bound > best_t) continue;
-    const PackedNode& node = m.packed[e.node];
-    if (node.count > 0) {
-      const int end = node.second_or_first + node.count;
-      for (int s = node.second_or_first; s < end; ++s) {
+  Item cur = m.root;
+  for (;;) {
+    if (cur.count > 0) {
+      const int end = cur.child + cur.count;
+      for (int s = cur.child; s < end; ++s) {
         // Moeller & Trumbore 1997.
         const PackedTri& t = m.tris[s];
-        const Eigen::Vector3d e1 = t.b - t.a, e2 = t.c - t.a;
-        const Eigen::Vector3d pvec = direction.cross(e2);
-        const double det = e1.dot(pvec);
+        const Eigen::Vector3d pvec = direction.cross(t.ac);
+        const double det = t.ab.dot(pvec);
         if (det == 0.0) continue;  // ray parallel to the plane
         const double inv = 1.0 / det;
         const Eigen::Vector3d tvec = p_MO - t.a;
         const double u = tvec.dot(pvec) * inv;
         if (u < 0.0 || u > 1.0) continue;
-        const Eigen::Vector3d qvec = tvec.cross(e1);
+        const Eigen::Vector3d qvec = tvec.cross(t.ab);
         const double v = direction.dot(qvec) * inv;
         if (v < 0.0 || u + v > 1.0) continue;
-        const double tt = e2.dot(qvec) * inv;
+        const double tt = t.ac.dot(qvec) * inv;
         if (tt < 0.0 || tt > best_t || (best_slot >= 0 && tt == best_t)) continue;
         best_t = tt;
         best_slot = s;
       }
-      continue;
-    }
-    const int c0 = e.node + 1, c1 = node.second_or_first;
-    const double t0 = RayBoxEntry(m.packed[c0], p_MO, direction, 0.0, best_t);
-    const double t1 = RayBoxEntry(m.packed[c1], p_MO, direction, 0.0, best_t);
-    if (t0 <= t1) {
-      if (t1 < kInf) stack[top++] = {c1, t1};
-      if (t0 < kInf) stack[top++] = {c0, t0};
     } else {
-      if (t0 < kInf) stack[top++] = {c0, t0};
-      if (t1 < kInf) stack[top++] = {c1, t1};
+      const PairNode& n = m.pairs[cur.child];
+      const double t0 = RayBoxEntry(n, 0, p_MO, direction, 0.0, best_t);
+      const double t1 = RayBoxEntry(n, 1, p_MO, direction, 0.0, best_t);
+      const int near = t0 <= t1 ? 0 : 1, far = 1 - near;
+      const double t_near = near == 0 ? t0 : t1, t_far = near == 0 ? t1 : t0;
+      if (t_near < kInf) {
+        if (t_far < kInf) stack[top++] = {n.child[far], n.count[far], t_far};
+        cur = {n.child[near], n.count[near], t_near};
+        continue;
+      }
     }
+    while (top > 0 && stack[top - 1].bound > best_t) --top;
+    if (top == 0) break;
+    cur = stack[--top];
   }
   if (best_slot < 0) return std::nullopt;
   RayHit hit;
@@ -622,26 +654,23 @@ std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double d
   const Impl& m = *impl_;
   const double r2 = distance * distance;
   std::vector<int> out;
-  std::array<int, kStackSize> stack;
+  std::array<Item, kStackSize> stack;
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = m.root;
   TriPoint tp;
   while (top > 0) {
-    const int i = stack[--top];
-    const PackedNode& node = m.packed[i];
-    if (BoxDistanceSquared(node, p_MQ) > r2) continue;
-    if (node.count > 0) {
-      const int end = node.second_or_first + node.count;
-      for (int s = node.second_or_first; s < end; ++s) {
-        const PackedTri& t = m.tris[s];
-        const double pd = t.n.dot(p_MQ - t.a);
-        if (pd * pd > r2) continue;
-        if (ClosestOnTriangle(t, p_MQ, &tp) <= r2) out.push_back(m.ordered[s]);
+    const Item cur = stack[--top];
+    if (cur.count > 0) {
+      const int end = cur.child + cur.count;
+      for (int s = cur.child; s < end; ++s) {
+        if (TriangleDistanceSquared(m.tris[s], p_MQ, r2, &tp) <= r2) out.push_back(m.ordered[s]);
       }
       continue;
     }
-    stack[top++] = node.second_or_first;
-    stack[top++] = i + 1;
+    const PairNode& n = m.pairs[cur.child];
+    const Eigen::Array2d b = BoxDistanceSquared(n, p_MQ);
+    for (int j = 0; j < 2; ++j)
+      if (b[j] <= r2) stack[top++] = {n.child[j], n.count[j], b[j]};
   }
   std::sort(out.begin(), out.end());
   return out;
