@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "dishload/assets/dishwasher.h"
 #include "dishload/core/error.h"
 
 namespace dishload {
@@ -196,6 +197,29 @@ Scene LoadScene(const std::string& path) {
   }
   scene.dishwasher = entries["dishwasher"].value;
   scene.rack = entries["rack"].value;
+  // The names must be designs this library knows (dishwasher.h).
+  {
+    std::string known;
+    const Dishwasher* found = nullptr;
+    const std::vector<Dishwasher> designs = MakeDishwashers();
+    for (const Dishwasher& dw : designs) {
+      known += (known.empty() ? "" : ", ") + dw.name;
+      if (dw.name == scene.dishwasher) found = &dw;
+    }
+    if (found == nullptr) {
+      Fail(path, entries["dishwasher"].line, "unknown dishwasher '" + scene.dishwasher + "' (known: " + known + ")");
+    }
+    std::string racks;
+    bool has_rack = false;
+    for (const Rack& r : found->racks) {
+      racks += (racks.empty() ? "" : ", ") + r.name;
+      has_rack = has_rack || r.name == scene.rack;
+    }
+    if (!has_rack) {
+      Fail(path, entries["rack"].line,
+           "dishwasher " + scene.dishwasher + " has no rack '" + scene.rack + "' (racks: " + racks + ")");
+    }
+  }
   auto file = [&](const std::string& key) {
     const Entry& e = entries[key];
     const std::string resolved = Resolve(path, e.value);

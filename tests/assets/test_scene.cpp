@@ -144,6 +144,12 @@ TEST_CASE("scene: bad scene files throw FileError naming the file and line", "[a
   CheckFileError(load, p, "line 8: object 'teapot' is not in the manifest");
   Write(p, SceneText("plate_a", "rack = upper\n"));
   CheckFileError(load, p, "line 9: key 'rack' repeated (first on line 3)");
+  const std::string files = "rack_mesh = rack.ply\nrack_cloud = cloud.pcd\nrack_wires = wires.csv\n"
+                            "manifest = manifest.csv\nobjects = plate_a\n";
+  Write(p, "dishwasher = dw9\nrack = lower\n" + files);
+  CheckFileError(load, p, "line 1: unknown dishwasher 'dw9' (known: dw1, dw2)");
+  Write(p, "rack = upper\ndishwasher = dw1\n" + files);
+  CheckFileError(load, p, "line 1: dishwasher dw1 has no rack 'upper' (racks: lower)");
   Write(p, SceneText("plate_a", "just words\n"));
   CheckFileError(load, p, "line 9: expected 'key = value'");
   Write(p, SceneText("plate_a", "rack_wires = nowhere.csv\n"));

@@ -23,8 +23,8 @@
 /// ---------------------------------------------------------------------------------------------------------
 /// Text, one `key = value` per line; '#' starts a comment (whole line or after the value); blank lines are
 /// ignored; each key at most once. Paths are relative to the scene file's directory. Keys:
-///   dishwasher         required, name of the dishwasher ("dw1", "dw2")
-///   rack               required, name of its rack ("lower", "upper")
+///   dishwasher         required, name of a dishwasher design of dishwasher.h ("dw1", "dw2")
+///   rack               required, name of one of its racks ("lower"; dw2 also "upper")
 ///   rack_mesh          required, rack mesh file (the union of the wires)
 ///   rack_cloud         required, dense point cloud of the rack (PCD with normals)
 ///   rack_wires         required, wire list (x0 y0 z0 x1 y1 z1 radius per line, see dishwasher.h)
@@ -86,7 +86,7 @@ struct Scene {
 
 /// Reads a scene file (format above) and the manifest it names. Throws FileError naming the scene file and
 /// line for a missing file, an unknown or repeated key, a line without '=', a bad value (for example a bad
-/// number), a referenced file that does not exist or an object that is not in the manifest; naming the
+/// number, a dishwasher or rack that dishwasher.h does not design), a referenced file that does not exist or an object that is not in the manifest; naming the
 /// scene file alone for a missing required key; and the manifest's own FileError for a bad manifest.
 Scene LoadScene(const std::string& path);
 
