@@ -46,9 +46,9 @@ Eigen::Quaterniond CalcPlacingRotation(ItemClass c);
 struct Material {
   std::string name;      ///< "porcelain" or "glass"
   double density{0.0};   ///< kg/m^3
-  /// Coulomb friction coefficient against the PVC/nylon-coated rack wire (dry, estimate): glazed porcelain
-  /// and soda-lime glass on coated wire lie around 0.3 - 0.5 in published tables; we take 0.4 (porcelain)
-  /// and 0.35 (glass).
+  /// Coulomb friction coefficient against the PVC/nylon-coated rack wire, dry. An engineering estimate, not
+  /// a measurement: glazed porcelain or glass on a polymer coating is usually put at 0.3 - 0.5; we take 0.4
+  /// (porcelain) and 0.35 (glass). Wet contact in a running dishwasher would be lower.
   double friction{0.0};
 };
 /// Porcelain: 2400 kg/m^3, friction 0.4.
