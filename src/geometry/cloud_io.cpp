@@ -448,7 +448,7 @@ void AppendDouble(std::string* out, double v) {
 }
 
 void WriteXyz(const std::string& tmp, const std::string& path, const PointCloud& cloud) {
-  std::string text;
+  std::string text = cloud.has_normals() ? "# x y z nx ny nz\n" : "# x y z\n";
   text.reserve(static_cast<std::size_t>(cloud.size()) * (cloud.has_normals() ? 120 : 60));
   for (int i = 0; i < cloud.size(); ++i) {
     for (int k = 0; k < 3; ++k) {
@@ -579,6 +579,14 @@ void SavePointCloud(const std::string& path, const PointCloud& cloud) {
         if (ext == ".pcd") {
           pcl::PCDWriter writer;
           rc = writer.writeBinary(tmp, blob);
+        } else if (cloud.empty()) {
+          // PCL's PLY writer refuses an empty cloud; the header alone is a valid PLY file.
+          std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+          out << "ply\nformat binary_little_endian 1.0\nelement vertex 0\n";
+          for (const auto& f : blob.fields) out << "property float " << f.name << "\n";
+          out << "end_header\n";
+          out.close();
+          rc = out ? 0 : -1;
         } else {
           pcl::PLYWriter writer;
           rc = writer.writeBinary(tmp, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), false);

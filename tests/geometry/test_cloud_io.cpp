@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
 #include "common/test_util.h"
 #include "dishload/core/error.h"
@@ -94,6 +96,48 @@ TEST_CASE("cloud_io: round trips in every format", "[geometry][cloud_io]") {
     }
   }
   CHECK(warnings.messages.empty());
+}
+
+TEST_CASE("cloud_io: empty clouds round-trip when allowed", "[geometry][cloud_io]") {
+  CloudLoadOptions allow;
+  allow.allow_empty = true;
+  for (const char* ext : {".xyz", ".pcd", ".ply"}) {
+    const std::string path = Scratch(std::string("empty_cloud") + ext);
+    CAPTURE(path);
+    dishload::SavePointCloud(path, PointCloud{});
+    CHECK(dishload::LoadPointCloud(path, allow).empty());
+    CHECK_THROWS_WITH(dishload::LoadPointCloud(path), Catch::StartsWith(path) && Catch::Contains("no points"));
+  }
+}
+
+TEST_CASE("cloud_io: binary_compressed PCD written by PCL", "[geometry][cloud_io]") {
+  pcl::PointCloud<pcl::PointNormal> pc;
+  dishload::Pcg32 rng(dishload::test::TestSeed() + 7);
+  for (int i = 0; i < 300; ++i) {
+    pcl::PointNormal p;
+    const Eigen::Vector3d x = rng.UniformInBox({-1, -1, -1}, {1, 1, 1}), n = rng.UnitVector();
+    p.x = static_cast<float>(x.x());
+    p.y = static_cast<float>(x.y());
+    p.z = static_cast<float>(x.z());
+    p.normal_x = static_cast<float>(n.x());
+    p.normal_y = static_cast<float>(n.y());
+    p.normal_z = static_cast<float>(n.z());
+    p.curvature = 0.0f;
+    pc.push_back(p);
+  }
+  const std::string path = Scratch("compressed.pcd");
+  REQUIRE(pcl::io::savePCDFileBinaryCompressed(path, pc) == 0);
+  const PointCloud c = dishload::LoadPointCloud(path);
+  REQUIRE(c.size() == 300);
+  REQUIRE(c.has_normals());
+  int bad = 0;
+  for (int i = 0; i < 300; ++i) {
+    bad += c.points[i] != Eigen::Vector3d(pc[i].x, pc[i].y, pc[i].z);
+    bad += (c.normals[i] - Eigen::Vector3d(pc[i].normal_x, pc[i].normal_y, pc[i].normal_z)).norm() > 1e-6;
+  }
+  CHECK(bad == 0);
+  fs::resize_file(path, fs::file_size(path) / 2);
+  CHECK_THROWS_WITH(dishload::LoadPointCloud(path), Catch::StartsWith(path));
 }
 
 TEST_CASE("cloud_io: saving is atomic and replaces the old file", "[geometry][cloud_io]") {
