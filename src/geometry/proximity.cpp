@@ -30,6 +30,8 @@ struct BoxW {
   Eigen::Vector3d center;  // p_WC of the mesh node's box
   Eigen::Matrix3d axes;    // R_WB
   Eigen::Vector3d half;    // half extents + margin + pad
+  Eigen::Matrix3d abs_axes;  // |R_WB| + 1e-12 (RAPID's guard against rounding)
+  Eigen::Vector3d extent_W;  // half extents of the box's world-aligned bounding box: abs_axes * half
 };
 
 // A triangle's corners and unit normal in M, gathered on first use in a call (contiguous, no indirection).
@@ -68,14 +70,11 @@ Workspace& GetWorkspace() {
 // for boxes that are separated only along an edge axis), which costs a little pruning, never correctness,
 // and is much cheaper. The 1e-12 on |R| is RAPID's guard against rounding.
 bool AabbObbOverlap(const Eigen::Vector3d& a, const Eigen::Vector3d& ha, const BoxW& b) {
-  const Eigen::Matrix3d& R = b.axes;
   const Eigen::Vector3d t = b.center - a;
-  const Eigen::Vector3d& hb = b.half;
-  const Eigen::Matrix3d abs_R = R.cwiseAbs().array() + 1e-12;
   // A's axes: the world-aligned bounds of b against a.
-  if (((t.cwiseAbs() - abs_R * hb).array() > ha.array()).any()) return false;
+  if (((t.cwiseAbs() - b.extent_W).array() > ha.array()).any()) return false;
   // B's axes.
-  return !(((R.transpose() * t).cwiseAbs() - abs_R.transpose() * ha).array() > hb.array()).any();
+  return !(((b.axes.transpose() * t).cwiseAbs() - b.abs_axes.transpose() * ha).array() > b.half.array()).any();
 }
 
 // Closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5); *on_face tells
@@ -177,6 +176,8 @@ class Query {
       b.center = R_WM_ * box.center + p_WM_;
       b.axes = R_WM_ * box.axes;
       b.half = box.half_extents.array() + (margin_ + pad_);
+      b.abs_axes = b.axes.cwiseAbs().array() + 1e-12;
+      b.extent_W = b.abs_axes * b.half;
       ws_.stamp[m] = ws_.call;
     }
     return ws_.boxes[m];
