@@ -196,6 +196,18 @@ TEST_CASE("cloud_io: files written by hand or by other tools", "[geometry][cloud
     CHECK(c.points[1] == Eigen::Vector3d(1, 0, 0));
     CHECK(c.normals[2] == Eigen::Vector3d(0, 0, 1));  // renormalised
   }
+  SECTION("ASCII PLY mesh: double coordinates, colours, faces (vertices are the cloud)") {
+    const std::string path = Scratch("mesh.ply");
+    WriteText(path,
+              "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+              "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+              "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+              "0.1 0.2 0.3 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n3 0 1 2\n");
+    const PointCloud c = dishload::LoadPointCloud(path);
+    REQUIRE(c.size() == 3);
+    CHECK_FALSE(c.has_normals());
+    CHECK(c.points[0] == Eigen::Vector3d(0.1, 0.2, 0.3));
+  }
   SECTION("XYZ with comments, blank lines, commas and CRLF") {
     const std::string path = Scratch("hand.xyz");
     WriteText(path, "# x y z\n\n1 2 3\r\n4,5,6 # trailing comment\n  -7e-3\t+8 9.5\n");

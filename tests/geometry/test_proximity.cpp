@@ -2,7 +2,10 @@
 // bodies, with clouds that put points on, near, far from and deep inside the body; and against PCL's
 // kd-tree radius search around the body's bounding sphere, an independent candidate generator.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -17,6 +20,20 @@
 #include "dishload/geometry/cloud_ops.h"
 #include "dishload/geometry/primitives.h"
 #include "dishload/geometry/proximity.h"
+
+// Counts heap allocations while g_count_allocations is set (replaces the global operator new for this test
+// binary; everything else behaves as usual).
+namespace {
+std::atomic<bool> g_count_allocations{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t size) {
+  if (g_count_allocations.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using dishload::CloudTree;
 using dishload::MeshTree;
@@ -271,6 +288,16 @@ TEST_CASE("proximity: edge cases, the buffer overload reuses memory, bad input",
   dishload::FindPointsNearMesh(tree, sphere, X_WM, 0.01, &out);
   CHECK(out.data() == data);  // cleared, not reallocated
   CHECK(out.size() == n);
+  // No heap allocation at all in a warmed-up call with a big enough buffer, at a new pose too.
+  Eigen::Isometry3d X_moved = X_WM;
+  X_moved.translation() = Eigen::Vector3d(0.01, -0.02, 0.005);
+  out.reserve(2 * cloud.size());
+  g_allocations = 0;
+  g_count_allocations = true;
+  dishload::FindPointsNearMesh(tree, sphere, X_moved, 0.01, &out);
+  dishload::FindPointsNearMesh(tree, sphere, X_WM, 0.01, &out);
+  g_count_allocations = false;
+  CHECK(g_allocations == 0);
   CHECK(dishload::FindPointsNearMesh(tree, sphere, X_WM, 0.01).size() == n);
   // Far away: nothing.
   X_WM.translation() = Eigen::Vector3d(5, 0, 0);
