@@ -29,50 +29,70 @@ constexpr double kDegenerateRelArea = 1e-12;
 // by kMedianDepth + log2(#triangles) whatever the triangle distribution.
 constexpr int kMedianDepth = 40;
 
-// Query stacks are fixed arrays of this size; the build guarantees depth + 2 <= kStackSize.
-constexpr int kStackSize = 128;
+// Query stacks are fixed arrays of this size. The binary depth is at most kMedianDepth + log2(#triangles)
+// + 1 <= 72, the 4-ary tree is no deeper, and a 4-ary visit pushes at most 3 items: 3 * 73 + 1 <= 256.
+constexpr int kStackSize = 256;
 
-// The hierarchy laid out for the queries: one record per internal node holding the boxes of both its
-// children in structure-of-arrays form, so that the two lower bounds of a visit are computed together in
-// 2-wide SIMD (SSE2 / NEON through Eigen's Array2d) from 256 contiguous bytes. Records are in depth-first
-// preorder of their internal nodes.
-struct PairNode {
-  Eigen::Array2d c[3];  // box centres p_MC, component k of child j at c[k](j)
-  Eigen::Array2d r[9];  // R_BM (rows = box axes) row-major: r[3 i + k](j) = R_BM(i, k) of child j
-  Eigen::Array2d h[3];  // half extents, padded slightly (see Build)
-  int child[2]{0, 0};   // internal child: its record; leaf child: its first ordered triangle
-  int count[2]{0, 0};   // leaf child: number of triangles (> 0); internal child: 0
+// The hierarchy laid out for the distance queries: the binary tree collapsed into a 4-ary one whose
+// nodes hold the boxes of their (up to) four children in single precision, structure of arrays, so that
+// one visit computes four lower bounds in 4-wide SIMD (SSE / NEON through Eigen's Array4f) from 272
+// contiguous bytes, and a descent makes half as many dependent memory accesses as in the binary tree.
+// Coordinates are relative to the mesh's centre `origin` (double). Single precision is made
+// conservative, never optimistic: each child's half extents are refitted in double around its triangles
+// with the float-rounded centre and axes and rounded up, and the query inflates them by a slack that
+// bounds the float evaluation error (see QuadBounds). Triangles stay in double; results are exact.
+struct QuadNode {
+  Eigen::Array4f c[3];  // box centres relative to origin, component k of child j at c[k](j)
+  Eigen::Array4f r[9];  // R_BM (rows = box axes) row-major: r[3 i + k](j) = R_BM(i, k) of child j
+  Eigen::Array4f h[3];  // half extents, rounded up; -inf in unused slots (their bound is +inf)
+  int child[4]{0, 0, 0, 0};  // internal child: its node; leaf child: its first ordered triangle
+  int count[4]{0, 0, 0, 0};  // leaf child: number of triangles (> 0); internal child: 0
 };
-static_assert(sizeof(PairNode) == 256, "PairNode should be four cache lines");
+static_assert(sizeof(QuadNode) == 272, "QuadNode layout");
 
 // An item of work: a leaf (count > 0, child = first triangle) or an internal node (count == 0, child =
-// its record), with the lower bound (squared distance or ray entry t) it was queued with.
+// its node), with the lower bound it was queued with (squared distance, or ray entry t).
 struct Item {
   int child{0};
   int count{0};
   double bound{0.0};
 };
 
-// Squared distances from p_MQ to both child boxes of a record: the lower bounds the traversals prune with.
-inline Eigen::Array2d BoxDistanceSquared(const PairNode& n, const Eigen::Vector3d& p_MQ) {
-  const Eigen::Array2d dx = p_MQ.x() - n.c[0], dy = p_MQ.y() - n.c[1], dz = p_MQ.z() - n.c[2];
-  const Eigen::Array2d bx = n.r[0] * dx + n.r[1] * dy + n.r[2] * dz;
-  const Eigen::Array2d by = n.r[3] * dx + n.r[4] * dy + n.r[5] * dz;
-  const Eigen::Array2d bz = n.r[6] * dx + n.r[7] * dy + n.r[8] * dz;
-  const Eigen::Array2d ex = (bx.abs() - n.h[0]).max(0.0);
-  const Eigen::Array2d ey = (by.abs() - n.h[1]).max(0.0);
-  const Eigen::Array2d ez = (bz.abs() - n.h[2]).max(0.0);
+// Query point in the single-precision frame of the quad nodes, with its slack.
+struct QuadQuery {
+  float x, y, z;
+  float slack;
+};
+
+// Squared distances from the query to the four child boxes of a node, as float lower bounds. With the
+// half extents inflated by q.slack, the float evaluation can only underestimate (the slack bounds the
+// rounding of p - c and of R (p - c), see MeshTree::Impl::MakeQuadQuery); the remaining relative error
+// (axes rounded to float are orthonormal only to ~1e-7) is removed by the caller's kQuadShrink.
+inline Eigen::Array4f QuadBounds(const QuadNode& n, const QuadQuery& q) {
+  const Eigen::Array4f dx = q.x - n.c[0], dy = q.y - n.c[1], dz = q.z - n.c[2];
+  const Eigen::Array4f bx = n.r[0] * dx + n.r[1] * dy + n.r[2] * dz;
+  const Eigen::Array4f by = n.r[3] * dx + n.r[4] * dy + n.r[5] * dz;
+  const Eigen::Array4f bz = n.r[6] * dx + n.r[7] * dy + n.r[8] * dz;
+  const Eigen::Array4f ex = (bx.abs() - (n.h[0] + q.slack)).max(0.0f);
+  const Eigen::Array4f ey = (by.abs() - (n.h[1] + q.slack)).max(0.0f);
+  const Eigen::Array4f ez = (bz.abs() - (n.h[2] + q.slack)).max(0.0f);
   return ex * ex + ey * ey + ez * ez;
 }
 
-// Ray-box slab test for child j of a record, in the box frame. Returns the entry parameter in
-// [t_lo, t_hi], or +inf for a miss.
-inline double RayBoxEntry(const PairNode& n, int j, const Eigen::Vector3d& p_MO, const Eigen::Vector3d& dir_M,
+// Float bounds are scaled by this before pruning: |R_f y|^2 <= (1 + 4e-7) |y|^2 for float-rounded axes
+// R_f, and the float sum of squares adds another 2e-7.
+constexpr double kQuadShrink = 1.0 - 4e-6;
+
+
+
+// Ray-box slab test in the box frame, double precision, box half extents padded by `pad`. Returns the
+// entry parameter in [t_lo, t_hi], or +inf for a miss.
+inline double RayBoxEntry(const Obb& box, double pad, const Eigen::Vector3d& p_MO, const Eigen::Vector3d& dir_M,
                           double t_lo, double t_hi) {
-  const Eigen::Vector3d d_MO(p_MO.x() - n.c[0](j), p_MO.y() - n.c[1](j), p_MO.z() - n.c[2](j));
+  const Eigen::Vector3d o_B = box.axes.transpose() * (p_MO - box.center);
+  const Eigen::Vector3d d_B = box.axes.transpose() * dir_M;
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d row(n.r[3 * i](j), n.r[3 * i + 1](j), n.r[3 * i + 2](j));
-    const double o = row.dot(d_MO), d = row.dot(dir_M), h = n.h[i](j);
+    const double o = o_B[i], d = d_B[i], h = box.half_extents[i] + pad;
     if (d == 0.0) {
       if (std::abs(o) > h) return kInf;
       continue;
@@ -89,14 +109,27 @@ inline double RayBoxEntry(const PairNode& n, int j, const Eigen::Vector3d& p_MO,
 
 // A triangle laid out for the queries, in leaf order: 128 bytes, with what the closest-point test needs
 // precomputed so that a test costs three dot products (plane distance and two edge projections).
-struct PackedTri {
+// Aligned to a cache line, with what the plane-distance prune reads (a, n) in the first line.
+struct alignas(64) PackedTri {
   Eigen::Vector3d a;       // corner A
-  Eigen::Vector3d ab, ac;  // B - A, C - A
   Eigen::Vector3d n;       // unit normal
+  Eigen::Vector3d ab, ac;  // B - A, C - A
   double aa{0.0}, abac{0.0}, cc{0.0};  // ab.ab, ab.ac, ac.ac
   double det{0.0};                     // aa cc - abac^2 = |ab x ac|^2 > 0
 };
 static_assert(sizeof(PackedTri) == 128, "PackedTri should be two cache lines");
+
+// Asks for the triangles of a leaf ahead of their test, so that their cache misses overlap with each
+// other and with the traversal instead of stalling it one by one. A hint only.
+inline void PrefetchTriangles(const PackedTri* t, int count) {
+#if defined(__GNUC__) || defined(__clang__)
+  const char* p = reinterpret_cast<const char*>(t);
+  for (int i = 0; i < 2 * count; ++i) __builtin_prefetch(p + 64 * i);
+#else
+  (void)t;
+  (void)count;
+#endif
+}
 
 // Closest point on a triangle, Ericson, Real-Time Collision Detection, section 5.1.5 (Voronoi regions of
 // the features, tested in order), with the six dot products reduced to two by the precomputed Gram
@@ -183,8 +216,11 @@ struct MeshTree::Impl {
   TriangleMesh mesh;
   MeshTreeConfig config;
   std::vector<MeshTreeNode> nodes;
-  std::vector<PairNode> pairs;  // one per internal node
-  Item root;                     // the root as an item (a leaf if the mesh is small)
+  std::vector<QuadNode> quads;  // the 4-ary tree for the distance queries, quads[0] is the root
+  Item root;                     // the root as an item (a leaf if the mesh has few triangles)
+  Eigen::Vector3d origin{Eigen::Vector3d::Zero()};  // of the quad nodes' coordinates
+  double quad_extent{0.0};  // max over quad boxes of |c|_1 + |h|_1, for the slack
+  double pad{0.0};          // of the binary boxes in the ray test
   std::vector<int> ordered;     // original triangle index of each leaf slot
   std::vector<PackedTri> tris;  // in leaf order
   std::vector<int> degenerate;
@@ -199,10 +235,22 @@ struct MeshTree::Impl {
   std::vector<double> areas;               // per original triangle
   std::vector<int> work;                   // the triangle permutation being partitioned
 
+  std::vector<int> node_begin;  // per binary node: first ordered slot below it (leaves and internal)
+  std::vector<int> node_end;
   int BuildNode(int begin, int end, int depth);
+  int BuildQuad(int binary_node);
   Obb FitNodeBox(int begin, int end) const;
 
   // --- queries ----------------------------------------------------------------------------------------
+  // The query point in the quad nodes' frame, with the slack that makes their float bounds conservative:
+  // the rounding of p to float, of p - c and of the 3-term dot products R (p - c), and of |.| - h, is at
+  // most ~8 u (|p|_1 + |c|_1 + |h|_1) with u = 2^-24; we take 16 u.
+  QuadQuery MakeQuadQuery(const Eigen::Vector3d& p_MQ) const {
+    const Eigen::Vector3d p = p_MQ - origin;
+    const double u = std::ldexp(1.0, -24);
+    return QuadQuery{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
+                     static_cast<float>(16.0 * u * (p.lpNorm<1>() + quad_extent))};
+  }
   // Returns the leaf slot of the closest triangle, or -1 if none is within sqrt(*best_d2).
   int Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint* best) const;
   // The point of triangle f at tp, from the mesh's own corners (exactly a vertex in a vertex region).
@@ -281,6 +329,8 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
   max_depth = std::max(max_depth, depth);
   const int index = static_cast<int>(nodes.size());
   nodes.emplace_back();
+  node_begin.push_back(begin);
+  node_end.push_back(end);
   nodes[index].box = FitNodeBox(begin, end);
   const int n = end - begin;
   if (n <= config.max_leaf_triangles) {
@@ -323,6 +373,80 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
   const int right = BuildNode(mid, end, depth + 1);
   nodes[index].left = left;
   nodes[index].right = right;
+  return index;
+}
+
+int MeshTree::Impl::BuildQuad(int binary_node) {
+  // Collapse: start from the two children and keep opening the internal child of largest box surface
+  // until there are four children or only leaves.
+  int kids[4] = {nodes[binary_node].left, nodes[binary_node].right, -1, -1};
+  int nk = 2;
+  while (nk < 4) {
+    int open = -1;
+    double largest = -1.0;
+    for (int j = 0; j < nk; ++j) {
+      const MeshTreeNode& k = nodes[kids[j]];
+      if (k.is_leaf()) continue;
+      const Eigen::Vector3d& e = k.box.half_extents;
+      const double area = e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+      if (area > largest) largest = area, open = j;
+    }
+    if (open < 0) break;
+    const int opened = kids[open];
+    kids[open] = nodes[opened].left;
+    kids[nk++] = nodes[opened].right;
+  }
+  const int index = static_cast<int>(quads.size());
+  quads.emplace_back();
+  for (int j = 0; j < 4; ++j) {
+    QuadNode& q = quads[index];
+    for (int k = 0; k < 3; ++k) {
+      q.c[k](j) = 0.0f;
+      q.h[k](j) = -std::numeric_limits<float>::infinity();
+      for (int l = 0; l < 3; ++l) q.r[3 * k + l](j) = 0.0f;
+    }
+    q.child[j] = 0;
+    q.count[j] = -1;  // unused slot
+  }
+  for (int j = 0; j < nk; ++j) {
+    const int k = kids[j];
+    const Obb& box = nodes[k].box;
+    // Float centre and axes, then half extents refitted in double around the triangles with exactly
+    // those float values and rounded up: the float box contains every triangle below it.
+    Eigen::Matrix3d R_f;
+    Eigen::Vector3d c_f;
+    for (int a = 0; a < 3; ++a) {
+      c_f[a] = static_cast<float>(box.center[a] - origin[a]);
+      for (int l = 0; l < 3; ++l) R_f(a, l) = static_cast<float>(box.axes(l, a));
+    }
+    Eigen::Vector3d h = Eigen::Vector3d::Zero();
+    for (int sl = node_begin[k]; sl < node_end[k]; ++sl) {
+      for (int corner = 0; corner < 3; ++corner) {
+        const Eigen::Vector3d v = mesh.corner(work[sl], corner) - origin - c_f;
+        h = h.cwiseMax((R_f * v).cwiseAbs());
+      }
+    }
+    QuadNode& q = quads[index];
+    double extent = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      float hf = static_cast<float>(h[a]);
+      if (static_cast<double>(hf) < h[a]) hf = std::nextafter(hf, std::numeric_limits<float>::infinity());
+      hf = std::nextafter(hf, std::numeric_limits<float>::infinity());  // covers the double refit's rounding
+      q.c[a](j) = static_cast<float>(c_f[a]);
+      q.h[a](j) = hf;
+      for (int l = 0; l < 3; ++l) q.r[3 * a + l](j) = static_cast<float>(R_f(a, l));
+      extent += std::abs(c_f[a]) + hf;
+    }
+    quad_extent = std::max(quad_extent, extent);
+    if (nodes[k].is_leaf()) {
+      q.child[j] = nodes[k].first;
+      q.count[j] = nodes[k].count;
+    } else {
+      const int sub = BuildQuad(k);  // may reallocate quads: no reference held across
+      quads[index].child[j] = sub;
+      quads[index].count[j] = 0;
+    }
+  }
   return index;
 }
 
@@ -418,7 +542,7 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
   // The hierarchy.
   m.nodes.reserve(2 * m.work.size());
   m.BuildNode(0, static_cast<int>(m.work.size()), 0);
-  assert(m.max_depth + 2 <= kStackSize);
+  assert(3 * (m.max_depth + 1) + 1 <= kStackSize);
   m.ordered = m.work;
 
   // Scale for the padding and the "zero distance" threshold.
@@ -430,32 +554,13 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
   // 1e-16 outside its box) cannot make a traversal skip a triangle on the box boundary.
   const double pad = 1e-13 * scale;
 
-  // Pair records, numbered in preorder of the internal nodes.
-  std::vector<int> record(m.nodes.size(), -1);
-  int num_records = 0;
-  for (std::size_t i = 0; i < m.nodes.size(); ++i)
-    if (!m.nodes[i].is_leaf()) record[i] = num_records++;
-  auto as_item = [&](int i) {
-    const MeshTreeNode& node = m.nodes[i];
-    return node.is_leaf() ? Item{node.first, node.count, 0.0} : Item{record[i], 0, 0.0};
-  };
-  m.root = as_item(0);
-  m.pairs.resize(num_records);
-  for (std::size_t i = 0; i < m.nodes.size(); ++i) {
-    if (record[i] < 0) continue;
-    PairNode& pn = m.pairs[record[i]];
-    const int children[2] = {m.nodes[i].left, m.nodes[i].right};
-    for (int j = 0; j < 2; ++j) {
-      const Obb& box = m.nodes[children[j]].box;
-      for (int k = 0; k < 3; ++k) {
-        pn.c[k](j) = box.center[k];
-        pn.h[k](j) = box.half_extents[k] + pad;
-        for (int l = 0; l < 3; ++l) pn.r[3 * k + l](j) = box.axes(l, k);  // R_BM = axes^T
-      }
-      const Item item = as_item(children[j]);
-      pn.child[j] = item.child;
-      pn.count[j] = item.count;
-    }
+  m.pad = pad;
+  m.origin = 0.5 * (lo + hi);
+  if (m.nodes[0].is_leaf()) {
+    m.root = Item{m.nodes[0].first, m.nodes[0].count, 0.0};
+  } else {
+    m.quads.reserve(m.nodes.size() / 2);
+    m.root = Item{m.BuildQuad(0), 0, 0.0};
   }
   m.tris.resize(m.ordered.size());
   for (std::size_t i = 0; i < m.ordered.size(); ++i) {
@@ -474,6 +579,8 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
   m.centroids = {};
   m.areas = {};
   m.work = {};
+  m.node_begin = {};
+  m.node_end = {};
   return MeshTree(std::move(impl));
 }
 
@@ -495,34 +602,56 @@ const Eigen::Vector3d& MeshTree::face_normal(int f) const {
 }
 
 int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint* best) const {
-  // Depth-first, nearest child first, pruned by the squared distance to each box (a lower bound on the
-  // distance to every triangle below it). *best_d2 starts at the search bound; a triangle at exactly the
-  // bound still counts, hence `>` in the pruning tests. The nearer child is visited at once, the farther
-  // pushed, so the stack holds at most one entry per level.
-  std::array<Item, kStackSize> stack;
-  int top = 0;
   int best_slot = -1;
   double d2_best = *best_d2;
   TriPoint tp;
+  auto test_leaf = [&](int first, int count) {
+    for (int s = first; s < first + count; ++s) {
+      const double d2 = TriangleDistanceSquared(tris[s], p, d2_best, &tp);
+      if (d2 < d2_best || (best_slot < 0 && d2 <= d2_best)) {
+        d2_best = d2;
+        *best = tp;
+        best_slot = s;
+      }
+    }
+  };
+  if (!((p - origin).cwiseAbs().maxCoeff() < 1e30)) {
+    // Too far for the float bounds (they would overflow): every triangle, still exact.
+    test_leaf(0, static_cast<int>(tris.size()));
+    *best_d2 = d2_best;
+    return best_slot;
+  }
+  // Depth-first, nearest child first, pruned by the squared distance to each box (a lower bound on the
+  // distance to every triangle below it). d2_best starts at the search bound; a triangle at exactly the
+  // bound still counts, hence `>` in the pruning tests. The nearest child is visited at once, the others
+  // pushed farthest first.
+  const QuadQuery q = MakeQuadQuery(p);
+  std::array<Item, kStackSize> stack;
+  int top = 0;
   Item cur = root;
   for (;;) {
     if (cur.count > 0) {
-      const int end = cur.child + cur.count;
-      for (int s = cur.child; s < end; ++s) {
-        const double d2 = TriangleDistanceSquared(tris[s], p, d2_best, &tp);
-        if (d2 < d2_best || (best_slot < 0 && d2 <= d2_best)) {
-          d2_best = d2;
-          *best = tp;
-          best_slot = s;
-        }
-      }
+      test_leaf(cur.child, cur.count);
     } else {
-      const PairNode& n = pairs[cur.child];
-      const Eigen::Array2d b = BoxDistanceSquared(n, p);
-      const int near = b[0] <= b[1] ? 0 : 1, far = 1 - near;
-      if (b[near] <= d2_best) {
-        if (b[far] <= d2_best) stack[top++] = {n.child[far], n.count[far], b[far]};
-        cur = {n.child[near], n.count[near], b[near]};
+      const QuadNode& n = quads[cur.child];
+      const Eigen::Array4f bf = QuadBounds(n, q);
+      Item cand[4];
+      int nc = 0;
+      for (int j = 0; j < 4; ++j) {
+        const double b = static_cast<double>(bf[j]) * kQuadShrink;
+        if (n.count[j] < 0 || b > d2_best) continue;
+        if (n.count[j] > 0) PrefetchTriangles(&tris[n.child[j]], n.count[j]);
+        // Insertion into cand, sorted by descending bound.
+        int k = nc++;
+        while (k > 0 && cand[k - 1].bound < b) {
+          cand[k] = cand[k - 1];
+          --k;
+        }
+        cand[k] = Item{n.child[j], n.count[j], b};
+      }
+      if (nc > 0) {
+        for (int k = 0; k < nc - 1; ++k) stack[top++] = cand[k];
+        cur = cand[nc - 1];
         continue;
       }
     }
@@ -597,14 +726,22 @@ std::optional<RayHit> MeshTree::Raycast(const Eigen::Vector3d& p_MO, const Eigen
   const Impl& m = *impl_;
   double best_t = max_t;
   int best_slot = -1;
-  // Nearest-entry-first depth-first traversal, pruned by each box's entry parameter.
-  std::array<Item, kStackSize> stack;
+  // Nearest-entry-first depth-first traversal of the binary tree (double precision boxes, padded),
+  // pruned by each box's entry parameter.
+  struct RayItem {
+    int node;
+    double t;
+  };
+  std::array<RayItem, kStackSize> stack;
   int top = 0;
-  Item cur = m.root;
-  for (;;) {
-    if (cur.count > 0) {
-      const int end = cur.child + cur.count;
-      for (int s = cur.child; s < end; ++s) {
+  const std::vector<MeshTreeNode>& nodes = m.nodes;
+  const double t_root = RayBoxEntry(nodes[0].box, m.pad, p_MO, direction, 0.0, best_t);
+  int cur = t_root < kInf ? 0 : -1;
+  while (cur >= 0) {
+    const MeshTreeNode& node = nodes[cur];
+    cur = -1;
+    if (node.is_leaf()) {
+      for (int s = node.first; s < node.first + node.count; ++s) {
         // Moeller & Trumbore 1997.
         const PackedTri& t = m.tris[s];
         const Eigen::Vector3d pvec = direction.cross(t.ac);
@@ -623,20 +760,19 @@ std::optional<RayHit> MeshTree::Raycast(const Eigen::Vector3d& p_MO, const Eigen
         best_slot = s;
       }
     } else {
-      const PairNode& n = m.pairs[cur.child];
-      const double t0 = RayBoxEntry(n, 0, p_MO, direction, 0.0, best_t);
-      const double t1 = RayBoxEntry(n, 1, p_MO, direction, 0.0, best_t);
-      const int near = t0 <= t1 ? 0 : 1, far = 1 - near;
-      const double t_near = near == 0 ? t0 : t1, t_far = near == 0 ? t1 : t0;
+      const double t0 = RayBoxEntry(nodes[node.left].box, m.pad, p_MO, direction, 0.0, best_t);
+      const double t1 = RayBoxEntry(nodes[node.right].box, m.pad, p_MO, direction, 0.0, best_t);
+      const bool left_first = t0 <= t1;
+      const int near = left_first ? node.left : node.right, far = left_first ? node.right : node.left;
+      const double t_near = left_first ? t0 : t1, t_far = left_first ? t1 : t0;
+      if (t_far < kInf) stack[top++] = {far, t_far};
       if (t_near < kInf) {
-        if (t_far < kInf) stack[top++] = {n.child[far], n.count[far], t_far};
-        cur = {n.child[near], n.count[near], t_near};
+        cur = near;
         continue;
       }
     }
-    while (top > 0 && stack[top - 1].bound > best_t) --top;
-    if (top == 0) break;
-    cur = stack[--top];
+    while (top > 0 && stack[top - 1].t > best_t) --top;
+    if (top > 0) cur = stack[--top].node;
   }
   if (best_slot < 0) return std::nullopt;
   RayHit hit;
@@ -654,23 +790,29 @@ std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double d
   const Impl& m = *impl_;
   const double r2 = distance * distance;
   std::vector<int> out;
-  std::array<Item, kStackSize> stack;
-  int top = 0;
-  stack[top++] = m.root;
   TriPoint tp;
-  while (top > 0) {
-    const Item cur = stack[--top];
-    if (cur.count > 0) {
-      const int end = cur.child + cur.count;
-      for (int s = cur.child; s < end; ++s) {
-        if (TriangleDistanceSquared(m.tris[s], p_MQ, r2, &tp) <= r2) out.push_back(m.ordered[s]);
+  auto test_leaf = [&](int first, int count) {
+    for (int s = first; s < first + count; ++s)
+      if (TriangleDistanceSquared(m.tris[s], p_MQ, r2, &tp) <= r2) out.push_back(m.ordered[s]);
+  };
+  if (!((p_MQ - m.origin).cwiseAbs().maxCoeff() < 1e30)) {
+    test_leaf(0, static_cast<int>(m.tris.size()));  // too far for the float bounds
+  } else {
+    const QuadQuery q = m.MakeQuadQuery(p_MQ);
+    std::array<Item, kStackSize> stack;
+    int top = 0;
+    stack[top++] = m.root;
+    while (top > 0) {
+      const Item cur = stack[--top];
+      if (cur.count > 0) {
+        test_leaf(cur.child, cur.count);
+        continue;
       }
-      continue;
+      const QuadNode& n = m.quads[cur.child];
+      const Eigen::Array4f b = QuadBounds(n, q);
+      for (int j = 0; j < 4; ++j)
+        if (n.count[j] >= 0 && static_cast<double>(b[j]) * kQuadShrink <= r2) stack[top++] = {n.child[j], n.count[j], 0.0};
     }
-    const PairNode& n = m.pairs[cur.child];
-    const Eigen::Array2d b = BoxDistanceSquared(n, p_MQ);
-    for (int j = 0; j < 2; ++j)
-      if (b[j] <= r2) stack[top++] = {n.child[j], n.count[j], b[j]};
   }
   std::sort(out.begin(), out.end());
   return out;
