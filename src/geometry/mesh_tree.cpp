@@ -107,33 +107,29 @@ inline double RayBoxEntry(const Obb& box, double pad, const Eigen::Vector3d& p_M
   return t_lo;
 }
 
-// A triangle laid out for the queries, in leaf order: 128 bytes, with what the closest-point test needs
-// precomputed so that a test costs three dot products (plane distance and two edge projections).
-// Aligned to a cache line, with what the plane-distance prune reads (a, n) in the first line.
-struct alignas(64) PackedTri {
-  Eigen::Vector3d a;       // corner A
-  Eigen::Vector3d n;       // unit normal
-  Eigen::Vector3d ab, ac;  // B - A, C - A
-  double aa{0.0}, abac{0.0}, cc{0.0};  // ab.ab, ab.ac, ac.ac
-  double det{0.0};                     // aa cc - abac^2 = |ab x ac|^2 > 0
+// The triangles for the queries, in leaf order, as indices into a copy of the vertices renumbered in
+// order of first use by the leaves: 16 bytes a triangle plus 24 a vertex, so that a 20k-triangle mesh's
+// leaf data (~0.5 MB) stays in cache. Everything else a test needs (edges, Gram matrix, normal) is a
+// few flops, cheaper than the cache misses of storing it.
+struct LeafTri {
+  int v[3];      // into leaf_vertices
+  int original;  // triangle index in the mesh
 };
-static_assert(sizeof(PackedTri) == 128, "PackedTri should be two cache lines");
+static_assert(sizeof(LeafTri) == 16, "LeafTri layout");
 
-// Asks for the triangles of a leaf ahead of their test, so that their cache misses overlap with each
-// other and with the traversal instead of stalling it one by one. A hint only.
-inline void PrefetchTriangles(const PackedTri* t, int count) {
+// Asks for a leaf's triangles ahead of their test, so that their cache misses overlap with the
+// traversal instead of stalling it. A hint only.
+inline void PrefetchTriangles(const LeafTri* t) {
 #if defined(__GNUC__) || defined(__clang__)
-  const char* p = reinterpret_cast<const char*>(t);
-  for (int i = 0; i < 2 * count; ++i) __builtin_prefetch(p + 64 * i);
+  __builtin_prefetch(t);
 #else
   (void)t;
-  (void)count;
 #endif
 }
 
 // Closest point on a triangle, Ericson, Real-Time Collision Detection, section 5.1.5 (Voronoi regions of
-// the features, tested in order), with the six dot products reduced to two by the precomputed Gram
-// matrix: with d1 = ab.ap and d2 = ac.ap, ab.bp = d1 - aa, ac.bp = d2 - abac, ab.cp = d1 - abac,
+// the features, tested in order), with the six dot products reduced to two by the Gram matrix of the
+// edges: with d1 = ab.ap and d2 = ac.ap, ab.bp = d1 - aa, ac.bp = d2 - abac, ab.cp = d1 - abac,
 // ac.cp = d2 - cc, and Ericson's vc, vb, va simplify to aa d2 - abac d1, cc d1 - abac d2 and
 // det - vb - vc. Region codes: 0 face, 1..3 vertex A, B, C, 4 edge AB, 5 edge BC, 6 edge CA; (v, w) are
 // the barycentric coordinates of B and C.
@@ -144,49 +140,54 @@ struct TriPoint {
 
 // Returns the squared distance, or +inf without filling `out` if the plane distance alone shows that it
 // exceeds `bound` (the caller's best so far).
-inline double TriangleDistanceSquared(const PackedTri& t, const Eigen::Vector3d& p, double bound, TriPoint* out) {
-  const Eigen::Vector3d ap = p - t.a;
-  const double pd = t.n.dot(ap);
-  if (pd * pd > bound) return kInf;
-  const double d1 = t.ab.dot(ap), d2 = t.ac.dot(ap);
+inline double TriangleDistanceSquared(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                      const Eigen::Vector3d& p, double bound, TriPoint* out) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const Eigen::Vector3d n = ab.cross(ac);  // |n|^2 = aa cc - abac^2 without the cancellation
+  const double det = n.squaredNorm();
+  const double s = n.dot(ap);  // plane distance times |n|
+  if (s * s > bound * det) return kInf;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0.0 && d2 <= 0.0) {
     *out = {0.0, 0.0, 1};
     return ap.squaredNorm();
   }
-  const double d3 = d1 - t.aa, d4 = d2 - t.abac;
+  const double aa = ab.squaredNorm(), abac = ab.dot(ac);
+  const double d3 = d1 - aa, d4 = d2 - abac;
   if (d3 >= 0.0 && d4 <= d3) {
     *out = {1.0, 0.0, 2};
-    return (ap - t.ab).squaredNorm();
+    return (ap - ab).squaredNorm();
   }
-  const double vc = t.aa * d2 - t.abac * d1;
+  const double vc = aa * d2 - abac * d1;
   if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-    const double v = d1 / t.aa;
+    const double v = d1 / aa;
     *out = {v, 0.0, 4};
-    return (ap - v * t.ab).squaredNorm();
+    return (ap - v * ab).squaredNorm();
   }
-  const double d5 = d1 - t.abac, d6 = d2 - t.cc;
+  const double cc = ac.squaredNorm();
+  const double d5 = d1 - abac, d6 = d2 - cc;
   if (d6 >= 0.0 && d5 <= d6) {
     *out = {0.0, 1.0, 3};
-    return (ap - t.ac).squaredNorm();
+    return (ap - ac).squaredNorm();
   }
-  const double vb = t.cc * d1 - t.abac * d2;
+  const double vb = cc * d1 - abac * d2;
   if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-    const double w = d2 / t.cc;
+    const double w = d2 / cc;
     *out = {0.0, w, 6};
-    return (ap - w * t.ac).squaredNorm();
+    return (ap - w * ac).squaredNorm();
   }
   const double e43 = d4 - d3, e56 = d5 - d6;
-  const double va = t.det - vb - vc;
+  const double va = det - vb - vc;
   if (va <= 0.0 && e43 >= 0.0 && e56 >= 0.0) {
     const double w = e43 / (e43 + e56);
     *out = {1.0 - w, w, 5};
-    return (ap - t.ab - w * (t.ac - t.ab)).squaredNorm();
+    return (ap - ab - w * (ac - ab)).squaredNorm();
   }
   // Face region: the distance is the plane distance, exact to rounding even when the barycentric
   // coordinates suffer cancellation for far points.
-  const double inv = 1.0 / t.det;
+  const double inv = 1.0 / det;
   *out = {vb * inv, vc * inv, 0};
-  return pd * pd;
+  return s * s * inv;
 }
 
 // Exact-position welding: canonical id per vertex (the smallest index with identical coordinates), so that
@@ -222,7 +223,8 @@ struct MeshTree::Impl {
   double quad_extent{0.0};  // max over quad boxes of |c|_1 + |h|_1, for the slack
   double pad{0.0};          // of the binary boxes in the ray test
   std::vector<int> ordered;     // original triangle index of each leaf slot
-  std::vector<PackedTri> tris;  // in leaf order
+  std::vector<LeafTri> tris;                   // in leaf order
+  std::vector<Eigen::Vector3d> leaf_vertices;  // vertices renumbered in order of first use by tris
   std::vector<int> degenerate;
   std::vector<Eigen::Vector3d> face_normals;          // per original triangle, unit or zero
   std::vector<Eigen::Vector3d> vertex_pseudonormals;  // per vertex, unit (zero if unused)
@@ -563,17 +565,21 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
     m.root = Item{m.BuildQuad(0), 0, 0.0};
   }
   m.tris.resize(m.ordered.size());
-  for (std::size_t i = 0; i < m.ordered.size(); ++i) {
-    const int f = m.ordered[i];
-    PackedTri& t = m.tris[i];
-    t.a = mesh.corner(f, 0);
-    t.ab = mesh.corner(f, 1) - t.a;
-    t.ac = mesh.corner(f, 2) - t.a;
-    t.n = m.face_normals[f];
-    t.aa = t.ab.squaredNorm();
-    t.abac = t.ab.dot(t.ac);
-    t.cc = t.ac.squaredNorm();
-    t.det = t.ab.cross(t.ac).squaredNorm();  // not aa cc - abac^2: that cancels for slivers
+  {
+    std::vector<int> renumber(nv, -1);
+    for (std::size_t i = 0; i < m.ordered.size(); ++i) {
+      const int f = m.ordered[i];
+      LeafTri& t = m.tris[i];
+      t.original = f;
+      for (int k = 0; k < 3; ++k) {
+        int& r = renumber[mesh.triangles[f][k]];
+        if (r < 0) {
+          r = static_cast<int>(m.leaf_vertices.size());
+          m.leaf_vertices.push_back(mesh.corner(f, k));
+        }
+        t.v[k] = r;
+      }
+    }
   }
   // Build scratch no longer needed.
   m.centroids = {};
@@ -607,7 +613,9 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
   TriPoint tp;
   auto test_leaf = [&](int first, int count) {
     for (int s = first; s < first + count; ++s) {
-      const double d2 = TriangleDistanceSquared(tris[s], p, d2_best, &tp);
+      const LeafTri& t = tris[s];
+      const double d2 = TriangleDistanceSquared(leaf_vertices[t.v[0]], leaf_vertices[t.v[1]], leaf_vertices[t.v[2]],
+                                                p, d2_best, &tp);
       if (d2 < d2_best || (best_slot < 0 && d2 <= d2_best)) {
         d2_best = d2;
         *best = tp;
@@ -640,7 +648,7 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
       for (int j = 0; j < 4; ++j) {
         const double b = static_cast<double>(bf[j]) * kQuadShrink;
         if (n.count[j] < 0 || b > d2_best) continue;
-        if (n.count[j] > 0) PrefetchTriangles(&tris[n.child[j]], n.count[j]);
+        if (n.count[j] > 0) PrefetchTriangles(&tris[n.child[j]]);
         // Insertion into cand, sorted by descending bound.
         int k = nc++;
         while (k > 0 && cand[k - 1].bound < b) {
@@ -743,18 +751,20 @@ std::optional<RayHit> MeshTree::Raycast(const Eigen::Vector3d& p_MO, const Eigen
     if (node.is_leaf()) {
       for (int s = node.first; s < node.first + node.count; ++s) {
         // Moeller & Trumbore 1997.
-        const PackedTri& t = m.tris[s];
-        const Eigen::Vector3d pvec = direction.cross(t.ac);
-        const double det = t.ab.dot(pvec);
+        const LeafTri& t = m.tris[s];
+        const Eigen::Vector3d& a = m.leaf_vertices[t.v[0]];
+        const Eigen::Vector3d ab = m.leaf_vertices[t.v[1]] - a, ac = m.leaf_vertices[t.v[2]] - a;
+        const Eigen::Vector3d pvec = direction.cross(ac);
+        const double det = ab.dot(pvec);
         if (det == 0.0) continue;  // ray parallel to the plane
         const double inv = 1.0 / det;
-        const Eigen::Vector3d tvec = p_MO - t.a;
+        const Eigen::Vector3d tvec = p_MO - a;
         const double u = tvec.dot(pvec) * inv;
         if (u < 0.0 || u > 1.0) continue;
-        const Eigen::Vector3d qvec = tvec.cross(t.ab);
+        const Eigen::Vector3d qvec = tvec.cross(ab);
         const double v = direction.dot(qvec) * inv;
         if (v < 0.0 || u + v > 1.0) continue;
-        const double tt = t.ac.dot(qvec) * inv;
+        const double tt = ac.dot(qvec) * inv;
         if (tt < 0.0 || tt > best_t || (best_slot >= 0 && tt == best_t)) continue;
         best_t = tt;
         best_slot = s;
@@ -792,8 +802,13 @@ std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double d
   std::vector<int> out;
   TriPoint tp;
   auto test_leaf = [&](int first, int count) {
-    for (int s = first; s < first + count; ++s)
-      if (TriangleDistanceSquared(m.tris[s], p_MQ, r2, &tp) <= r2) out.push_back(m.ordered[s]);
+    for (int s = first; s < first + count; ++s) {
+      const LeafTri& t = m.tris[s];
+      if (TriangleDistanceSquared(m.leaf_vertices[t.v[0]], m.leaf_vertices[t.v[1]], m.leaf_vertices[t.v[2]], p_MQ,
+                                  r2, &tp) <= r2) {
+        out.push_back(t.original);
+      }
+    }
   };
   if (!((p_MQ - m.origin).cwiseAbs().maxCoeff() < 1e30)) {
     test_leaf(0, static_cast<int>(m.tris.size()));  // too far for the float bounds
