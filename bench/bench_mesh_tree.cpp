@@ -1,6 +1,7 @@
 // Point-distance throughput of MeshTree vs FCL 0.7 (BVHModel<OBBRSS> + fcl::distance against a tiny
 // sphere) vs brute force, on closed meshes of >= 20k triangles, with the same seeded query points in and
-// around each mesh. Prints a table, then one JSON line. Build in Release. Times are thread CPU time.
+// around each mesh. Prints a table, then one JSON line. Build in Release. Times are thread CPU time, the
+// fastest of 5 interleaved runs of each method.
 //
 //   bench_mesh_tree [num_queries=20000] [seed=7]
 #include <algorithm>
@@ -110,31 +111,41 @@ Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t 
   row.build_fcl_ms = 1e3 * Seconds(t0, t1);
 
   std::vector<double> d_ours(n), d_fcl(n);
-  t0 = Clock::now();
-  for (int i = 0; i < n; ++i) d_ours[i] = tree.ClosestPoint(q[i])->distance;
-  t1 = Clock::now();
-  row.us_closest = 1e6 * Seconds(t0, t1) / n;
-
-  double checksum = 0.0;
-  t0 = Clock::now();
-  for (int i = 0; i < n; ++i) checksum += tree.SignedDistance(q[i]).signed_distance;
-  t1 = Clock::now();
-  row.us_signed = 1e6 * Seconds(t0, t1) / n;
-
   fcl::CollisionObjectd mesh_obj(model);
   constexpr double kRadius = 1e-9;
   auto sphere = std::make_shared<fcl::Sphered>(kRadius);
   fcl::CollisionObjectd point_obj(sphere);
   fcl::DistanceRequestd request;
-  t0 = Clock::now();
-  for (int i = 0; i < n; ++i) {
-    point_obj.setTranslation(q[i]);
-    fcl::DistanceResultd result;
-    fcl::distance(&mesh_obj, &point_obj, request, result);
-    d_fcl[i] = result.min_distance + kRadius;
+  double checksum = 0.0;
+  auto run_closest = [&] {
+    const double a = Clock::now();
+    for (int i = 0; i < n; ++i) d_ours[i] = tree.ClosestPoint(q[i])->distance;
+    return 1e6 * Seconds(a, Clock::now()) / n;
+  };
+  auto run_signed = [&] {
+    const double a = Clock::now();
+    for (int i = 0; i < n; ++i) checksum += tree.SignedDistance(q[i]).signed_distance;
+    return 1e6 * Seconds(a, Clock::now()) / n;
+  };
+  auto run_fcl = [&] {
+    const double a = Clock::now();
+    for (int i = 0; i < n; ++i) {
+      point_obj.setTranslation(q[i]);
+      fcl::DistanceResultd result;
+      fcl::distance(&mesh_obj, &point_obj, request, result);
+      d_fcl[i] = result.min_distance + kRadius;
+    }
+    return 1e6 * Seconds(a, Clock::now()) / n;
+  };
+  // The machine is shared: each method runs kReps times, interleaved, and the fastest run counts (the
+  // one least disturbed by other processes). The first round also warms the caches.
+  constexpr int kReps = 5;
+  row.us_closest = row.us_signed = row.us_fcl = INFINITY;
+  for (int rep = 0; rep < kReps; ++rep) {
+    row.us_closest = std::min(row.us_closest, run_closest());
+    row.us_signed = std::min(row.us_signed, run_signed());
+    row.us_fcl = std::min(row.us_fcl, run_fcl());
   }
-  t1 = Clock::now();
-  row.us_fcl = 1e6 * Seconds(t0, t1) / n;
   for (int i = 0; i < n; ++i) {
     // FCL reports 0 once the sphere touches; compare only clear of contact.
     if (d_ours[i] > 1e-6 * size) row.max_err_fcl = std::max(row.max_err_fcl, std::abs(d_ours[i] - d_fcl[i]));

@@ -85,6 +85,16 @@ constexpr double kQuadShrink = 1.0 - 4e-6;
 
 
 
+// Asks for a node ahead of its visit (see PrefetchTriangles).
+inline void PrefetchQuad(const QuadNode* n) {
+#if defined(__GNUC__) || defined(__clang__)
+  const char* p = reinterpret_cast<const char*>(n);
+  for (int i = 0; i < static_cast<int>(sizeof(QuadNode)); i += 64) __builtin_prefetch(p + i);
+#else
+  (void)n;
+#endif
+}
+
 // Ray-box slab test in the box frame, double precision, box half extents padded by `pad`. Returns the
 // entry parameter in [t_lo, t_hi], or +inf for a miss.
 inline double RayBoxEntry(const Obb& box, double pad, const Eigen::Vector3d& p_MO, const Eigen::Vector3d& dir_M,
@@ -345,8 +355,12 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
   std::sort(order, order + 3, [&](int i, int j) { return box.half_extents[i] > box.half_extents[j]; });
   int mid = -1;
   if (depth < kMedianDepth) {
-    // Split at the (area-weighted) mean of the centroids along the longest axis; if that leaves a side
-    // empty, along the other axes in order of extent.
+    // Candidate splits at the (area-weighted) mean of the centroids along each box axis; the one with
+    // the smallest surface-area cost (children's boxes in this box's frame, times their triangle
+    // counts) wins, the longest axis on ties. A candidate that leaves a side empty is out.
+    double best_cost = kInf;
+    int best_axis = -1;
+    double best_split = 0.0;
     for (int axis : order) {
       const Eigen::Vector3d u = box.axes.col(axis);
       double num = 0.0, den = 0.0;
@@ -355,13 +369,32 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
         den += areas[work[i]];
       }
       const double split = num / den;
-      const auto it = std::partition(work.begin() + begin, work.begin() + end,
-                                     [&](int f) { return u.dot(centroids[f]) < split; });
-      const int m = static_cast<int>(it - work.begin());
-      if (m > begin && m < end) {
-        mid = m;
-        break;
+      Eigen::Vector3d lo[2], hi[2];
+      int cnt[2] = {0, 0};
+      for (int side = 0; side < 2; ++side) lo[side].setConstant(kInf), hi[side].setConstant(-kInf);
+      for (int i = begin; i < end; ++i) {
+        const int f = work[i];
+        const int side = u.dot(centroids[f]) < split ? 0 : 1;
+        ++cnt[side];
+        for (int k = 0; k < 3; ++k) {
+          const Eigen::Vector3d p_B = box.axes.transpose() * mesh.corner(f, k);
+          lo[side] = lo[side].cwiseMin(p_B);
+          hi[side] = hi[side].cwiseMax(p_B);
+        }
       }
+      if (cnt[0] == 0 || cnt[1] == 0) continue;
+      double cost = 0.0;
+      for (int side = 0; side < 2; ++side) {
+        const Eigen::Vector3d e = hi[side] - lo[side];
+        cost += cnt[side] * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
+      }
+      if (cost < best_cost) best_cost = cost, best_axis = axis, best_split = split;
+    }
+    if (best_axis >= 0) {
+      const Eigen::Vector3d u = box.axes.col(best_axis);
+      const auto it = std::partition(work.begin() + begin, work.begin() + end,
+                                     [&](int f) { return u.dot(centroids[f]) < best_split; });
+      mid = static_cast<int>(it - work.begin());
     }
   }
   if (mid < 0) {
@@ -649,6 +682,7 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
         const double b = static_cast<double>(bf[j]) * kQuadShrink;
         if (n.count[j] < 0 || b > d2_best) continue;
         if (n.count[j] > 0) PrefetchTriangles(&tris[n.child[j]]);
+        else PrefetchQuad(&quads[n.child[j]]);
         // Insertion into cand, sorted by descending bound.
         int k = nc++;
         while (k > 0 && cand[k - 1].bound < b) {
