@@ -1,11 +1,13 @@
 // FindPointsNearMesh on the simulator's hot path: a dishwasher-rack-like cloud (rows of tines on a wire base,
 // surface-sampled) against a dinner plate at random poses in the rack, vs a brute-force baseline (every point
 // within the plate's bounding sphere + margin, by CloudTree radius search, then MeshTree::SignedDistance).
-// Seeded; prints a table and one JSON line. Usage: bench_proximity [poses=1000] [baseline_poses=100] [seed=1]
+// Seeded; prints a table and one JSON line.
+// Usage: bench_proximity [poses=1000] [baseline_poses=100] [seed=1] [margin_m=0.005]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include <time.h>
@@ -71,7 +73,7 @@ int main(int argc, char** argv) {
   const int poses = argc > 1 ? std::atoi(argv[1]) : 1000;
   const int baseline_poses = std::max(1, std::min(poses, argc > 2 ? std::atoi(argv[2]) : 100));
   const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1;
-  const double margin = 0.005;
+  const double margin = argc > 4 ? std::atof(argv[4]) : 0.005;
 
   const TriangleMesh rack = MakeRack();
   SurfaceSamplingConfig sampling;
@@ -124,6 +126,22 @@ int main(int argc, char** argv) {
     inside.push_back(in);
   }
 
+  // Tighter margins, as a contact model with a thin skin would use (fast method only).
+  struct MarginRow {
+    double margin, median, p90, points;
+  };
+  std::vector<MarginRow> rows;
+  for (double m : {0.002, 0.0005}) {
+    std::vector<double> t, n;
+    for (int k = 0; k < poses; ++k) {
+      const double c = ThreadMicros();
+      FindPointsNearMesh(cloud_tree, plate_tree, X_WMs[k], m, &out);
+      t.push_back(ThreadMicros() - c);
+      n.push_back(static_cast<double>(out.size()));
+    }
+    rows.push_back({m, Percentile(t, 0.5), Percentile(t, 0.9), Percentile(n, 0.5)});
+  }
+
   // Baseline on a subset; also checks the answers agree.
   std::vector<double> base_us, fast_us_subset, candidates;
   int mismatches = 0;
@@ -152,20 +170,33 @@ int main(int argc, char** argv) {
               cloud.size(), sample_ms, cloud_build_ms, plate.num_triangles(), margin * 1e3);
   std::printf("times are thread CPU time per query (wall-clock median of the fast query: %.1f us)\n",
               Percentile(wall_us, 0.5));
-  std::printf("%-34s %10s %10s %12s %12s\n", "method", "median us", "p90 us", "points/query", "inside/query");
-  std::printf("%-34s %10.1f %10.1f %12.1f %12.1f\n", "FindPointsNearMesh (all poses)", med, p90, Percentile(found, 0.5),
-              Percentile(inside, 0.5));
-  std::printf("%-34s %10.1f %10.1f %12.1f %12s\n", "brute force (subset)", base_med, base_p90, Percentile(candidates, 0.5),
-              "(cands)");
+  std::printf("%-36s %10s %10s %12s %12s\n", "method", "median us", "p90 us", "points/query", "inside/query");
+  std::printf("%-36s %10.1f %10.1f %12.1f %12.1f\n", "FindPointsNearMesh (all poses)", med, p90,
+              Percentile(found, 0.5), Percentile(inside, 0.5));
+  for (const MarginRow& r : rows) {
+    char label[64];
+    std::snprintf(label, sizeof label, "FindPointsNearMesh, %.1f mm", r.margin * 1e3);
+    std::printf("%-36s %10.1f %10.1f %12.1f %12s\n", label, r.median, r.p90, r.points, "");
+  }
+  std::printf("%-36s %10.1f %10.1f %12.1f %12s\n", "brute force (subset)", base_med, base_p90,
+              Percentile(candidates, 0.5), "(cands)");
   std::printf("poses %d, baseline poses %d, speed-up (median, same subset) %.1fx, mismatches %d\n", poses,
               baseline_poses, base_med / sub_med, mismatches);
+  std::string others;
+  for (const MarginRow& r : rows) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s{\"margin_m\":%.4f,\"median_us\":%.2f,\"p90_us\":%.2f,\"median_points\":%.1f}",
+                  others.empty() ? "" : ",", r.margin, r.median, r.p90, r.points);
+    others += buf;
+  }
   std::printf(
       "{\"bench\":\"proximity\",\"cloud_points\":%d,\"mesh_triangles\":%d,\"margin_m\":%.4f,\"poses\":%d,"
-      "\"timing\":\"thread_cpu\",\"median_us\":%.2f,\"median_wall_us\":%.2f,\"p90_us\":%.2f,\"median_points\":%.1f,\"median_inside\":%.1f,\"baseline_poses\":%d,"
-      "\"baseline_median_us\":%.2f,\"baseline_p90_us\":%.2f,\"baseline_median_candidates\":%.1f,"
-      "\"speedup_median\":%.2f,\"mismatches\":%d,\"seed\":%llu}\n",
-      cloud.size(), plate.num_triangles(), margin, poses, med, Percentile(wall_us, 0.5), p90, Percentile(found, 0.5), Percentile(inside, 0.5),
-      baseline_poses, base_med, base_p90, Percentile(candidates, 0.5), base_med / sub_med, mismatches,
-      static_cast<unsigned long long>(seed));
+      "\"timing\":\"thread_cpu\",\"median_us\":%.2f,\"p90_us\":%.2f,\"median_wall_us\":%.2f,"
+      "\"median_points\":%.1f,\"median_inside\":%.1f,\"baseline_poses\":%d,\"baseline_median_us\":%.2f,"
+      "\"baseline_p90_us\":%.2f,\"baseline_median_candidates\":%.1f,\"speedup_median\":%.2f,\"mismatches\":%d,"
+      "\"other_margins\":[%s],\"seed\":%llu}\n",
+      cloud.size(), plate.num_triangles(), margin, poses, med, p90, Percentile(wall_us, 0.5), Percentile(found, 0.5),
+      Percentile(inside, 0.5), baseline_poses, base_med, base_p90, Percentile(candidates, 0.5), base_med / sub_med,
+      mismatches, others.c_str(), static_cast<unsigned long long>(seed));
   return mismatches == 0 ? 0 : 1;
 }

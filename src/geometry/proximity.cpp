@@ -229,23 +229,23 @@ class Query {
 
   Eigen::Vector3d ToM(const Eigen::Vector3d& p_W) const { return R_MW_ * p_W + p_MW_; }
 
-  // Sign of a point known to be farther than the margin from the surface: from a cached ball, or a query
-  // (whose result is stored in *sd_out when one was made).
-  bool Inside(const Eigen::Vector3d& p_M, SignedDistanceResult* sd_out, bool* queried) {
+  // Free-space balls: a signed-distance answer sd at Q proves the open ball B(Q, |sd|) free of surface, so
+  // every point in it has Q's sign. BallSign looks p_M up among the last few; AddBall records one.
+  bool BallSign(const Eigen::Vector3d& p_M, bool* inside) const {
     for (int b = 0; b < ws_.num_balls; ++b) {
       const Ball& ball = ws_.balls[b];
       if ((p_M - ball.center_M).squaredNorm() < ball.radius * ball.radius) {
-        *queried = false;
-        return ball.inside;
+        *inside = ball.inside;
+        return true;
       }
     }
-    *sd_out = mesh_.SignedDistance(p_M);
-    *queried = true;
-    const bool inside = sd_out->signed_distance < 0.0;
-    ws_.balls[ws_.next_ball] = Ball{p_M, std::abs(sd_out->signed_distance), inside};
+    return false;
+  }
+
+  void AddBall(const Eigen::Vector3d& p_M, double signed_distance) {
+    ws_.balls[ws_.next_ball] = Ball{p_M, std::abs(signed_distance), signed_distance < 0.0};
     ws_.next_ball = (ws_.next_ball + 1) % static_cast<int>(ws_.balls.size());
     ws_.num_balls = std::min(ws_.num_balls + 1, static_cast<int>(ws_.balls.size()));
-    return inside;
   }
 
   void Emit(int slot, const SignedDistanceResult& r) {
@@ -259,11 +259,59 @@ class Query {
     out_->push_back(e);
   }
 
+  // MeshTree::SignedDistance's answer from a closest point: on a face the pseudonormal is the face normal,
+  // so the sign needs no further search (and the outward direction is exactly the face normal, which
+  // (p - c) / d only approximates for small d); on an edge or a vertex MeshTree's pseudonormals decide.
+  SignedDistanceResult FromClosest(const Eigen::Vector3d& p_M, const Eigen::Vector3d& p_MC, double distance,
+                                   int triangle, bool on_face) const {
+    if (!on_face || !(distance > tiny_)) return mesh_.SignedDistance(p_M);
+    SignedDistanceResult r;
+    const Eigen::Vector3d& n_f = mesh_.face_normal(triangle);
+    const bool inside = (p_M - p_MC).dot(n_f) < 0.0;
+    r.signed_distance = inside ? -distance : distance;
+    r.p_MC = p_MC;
+    r.normal_M = n_f;
+    r.triangle = triangle;
+    r.feature = MeshFeature::kFace;
+    return r;
+  }
+
+  // Signed distance at p_M when an upper bound on its distance is known (a neighbour Q at distance d_Q
+  // gives d_Q + |P - Q|): a bounded closest-point search is much cheaper than an unbounded one.
+  SignedDistanceResult BoundedSignedDistance(const Eigen::Vector3d& p_M, double bound) const {
+    std::optional<ClosestPointResult> cp;
+    if (std::isfinite(bound)) cp = mesh_.ClosestPoint(p_M, bound);
+    if (!cp) cp = mesh_.ClosestPoint(p_M);  // no bound, or rounding defeated it
+    return FromClosest(p_M, cp->p_MC, cp->distance, cp->triangle, cp->feature == MeshFeature::kFace);
+  }
+
+  // Warm start: the surface point C found for the previous point bounds this point's distance by |P - C|
+  // (consecutive points in the traversal are close): a far tighter bound for the closest-point search than
+  // the margin, or than none for points beyond it.
+  double WarmBound(const Eigen::Vector3d& p_M) const {
+    return have_c_ ? (p_M - c_prev_M_).norm() * (1.0 + 1e-12) + tiny_ : INFINITY;
+  }
+  void Remember(const Eigen::Vector3d& p_MC) {
+    have_c_ = true;
+    c_prev_M_ = p_MC;
+  }
+
   void FreeNode(const CloudTreeNode& c) {
-    SignedDistanceResult sd;
-    bool queried = false;
-    if (!Inside(ToM(0.5 * (c.lo + c.hi)), &sd, &queried)) return;
-    for (int s = c.first; s < c.first + c.count; ++s) Emit(s, mesh_.SignedDistance(ToM(positions_[s])));
+    const Eigen::Vector3d centre_M = ToM(0.5 * (c.lo + c.hi));
+    bool inside = false;
+    if (!BallSign(centre_M, &inside)) {
+      const SignedDistanceResult r = BoundedSignedDistance(centre_M, WarmBound(centre_M));
+      Remember(r.p_MC);
+      AddBall(centre_M, r.signed_distance);
+      inside = r.signed_distance < 0.0;
+    }
+    if (!inside) return;
+    for (int s = c.first; s < c.first + c.count; ++s) {
+      const Eigen::Vector3d p_M = ToM(positions_[s]);
+      const SignedDistanceResult r = BoundedSignedDistance(p_M, WarmBound(p_M));
+      Remember(r.p_MC);
+      Emit(s, r);
+    }
   }
 
   // The surface point nearest to p_M among the triangles of the active mesh leaves (every triangle within
@@ -304,51 +352,32 @@ class Query {
   }
 
   void Leaf(const CloudTreeNode& c, int begin, int end) {
-    // Warm start: the previous point Q of this leaf whose closest surface point is known at distance d_Q
-    // bounds this point's distance by d_Q + |P - Q| (neighbouring points are ~1 mm apart), a much tighter
-    // bound for the closest-point search than the margin.
-    bool have_prev = false;
-    Eigen::Vector3d p_prev = Eigen::Vector3d::Zero();
-    double d_prev = 0.0;
     int hint = begin;
     for (int s = c.first; s < c.first + c.count; ++s) {
       const Eigen::Vector3d p_M = ToM(positions_[s]);
-      double bound = margin_;
-      if (have_prev) bound = std::min(margin_, (d_prev + (p_M - p_prev).norm()) * (1.0 + 1e-12) + tiny_);
+      const double warm = WarmBound(p_M);
       Eigen::Vector3d p_MC;
       double distance = 0.0;
       int triangle = -1;
       bool on_face = false;
-      bool found = NearestInLeaves(p_M, begin, end, bound, &hint, &p_MC, &distance, &triangle, &on_face);
-      if (!found && bound < margin_) {  // rounding in the warm-start bound: cannot happen, but be safe
+      bool found = NearestInLeaves(p_M, begin, end, std::min(margin_, warm), &hint, &p_MC, &distance, &triangle, &on_face);
+      if (!found && warm < margin_) {  // rounding in the warm-start bound: cannot happen, but be safe
         found = NearestInLeaves(p_M, begin, end, margin_, &hint, &p_MC, &distance, &triangle, &on_face);
       }
       if (found) {
-        have_prev = true;
-        p_prev = p_M;
-        d_prev = distance;
-        SignedDistanceResult r;
-        if (on_face && distance > tiny_) {
-          // The pseudonormal of a face is its normal: the sign without an unbounded search (the same test as
-          // MeshTree::SignedDistance). The outward direction is then exactly the face normal, which
-          // (p - c) / d only approximates for small d.
-          const Eigen::Vector3d& n_f = mesh_.face_normal(triangle);
-          const bool inside = (p_M - p_MC).dot(n_f) < 0.0;
-          r.signed_distance = inside ? -distance : distance;
-          r.p_MC = p_MC;
-          r.normal_M = n_f;
-          r.triangle = triangle;
-          r.feature = MeshFeature::kFace;
-        } else {
-          r = mesh_.SignedDistance(p_M);  // an edge or vertex: MeshTree's pseudonormals decide
-        }
+        Remember(p_MC);
+        const SignedDistanceResult r = FromClosest(p_M, p_MC, distance, triangle, on_face);
         if (r.signed_distance < margin_) Emit(s, r);
         continue;
       }
-      SignedDistanceResult sd;
-      bool queried = false;
-      if (!Inside(p_M, &sd, &queried)) continue;
-      Emit(s, queried ? sd : mesh_.SignedDistance(p_M));
+      // No surface within the margin: outside points are dropped (a cached ball usually knows), inside
+      // ones need their closest point beyond the margin.
+      bool inside = false;
+      if (BallSign(p_M, &inside) && !inside) continue;
+      const SignedDistanceResult r = BoundedSignedDistance(p_M, warm);
+      Remember(r.p_MC);
+      AddBall(p_M, r.signed_distance);
+      if (r.signed_distance < margin_) Emit(s, r);
     }
   }
 
@@ -365,6 +394,8 @@ class Query {
   const double margin_;
   double pad_ = 0.0;
   double tiny_ = 0.0;
+  bool have_c_ = false;
+  Eigen::Vector3d c_prev_M_{Eigen::Vector3d::Zero()};
   Workspace& ws_;
   std::vector<PointMeshProximity>* out_;
 };
