@@ -1,19 +1,24 @@
 // FindPointsNearMesh: a dual traversal of the cloud's AABB tree (in W) and the mesh's OBB tree (in M, boxes
-// posed into W lazily), followed by per-point bounded closest-point queries.
+// posed into W lazily and inflated by the margin), then per-point closest points among the triangles of the
+// mesh leaves that survive.
 //
 // Correctness argument, in three cases for a cloud node N reached in the traversal:
 //  1. N's box is disjoint from the mesh's root box inflated by the margin: every point in N is outside the
 //     mesh (the mesh lies in its root box) and farther than the margin from it. Pruned.
-//  2. N's box overlaps the root box but no mesh leaf box inflated by the margin ("active" list empty): no
-//     surface point lies within the margin of N's box, so the box, being connected and crossed by no
-//     surface, is entirely inside or entirely outside. One signed-distance query at its centre decides
-//     (or a cached free-space ball: a query at Q with |sd| = r proves the open ball B(Q, r) surface free,
-//     so any point in it shares Q's sign). Outside: pruned. Inside: every point is reported.
-//  3. Otherwise (a leaf with active mesh leaves): per point, if it lies in an inflated active leaf box, a
-//     closest-point query bounded by the margin; if that finds the surface, the signed distance decides.
-//     Points with no surface within the margin get their sign as in case 2 (ball cache or a query).
-// So even points deep inside the body, far from its surface, are found, and cost one unbounded query per
-// surface-free cloud node (rare for thin bodies such as plates).
+//  2. N's box overlaps the root box but no mesh leaf box inflated by the margin (the "active" list is
+//     empty): no surface point lies within the margin of N's box, so the box, being connected and crossed
+//     by no surface, is entirely inside or entirely outside. One signed-distance query at its centre
+//     decides, or a cached free-space ball (a query at Q with |sd| = r proves the open ball B(Q, r) free of
+//     surface, so any point in it shares Q's sign). Outside: pruned. Inside: every point is reported, with
+//     its own closest point.
+//  3. N is a leaf with active mesh leaves: every triangle within the margin of N is in one of them, so per
+//     point the nearest such triangle within the margin is exact. If there is one, its feature gives the
+//     sign (a face: its normal, the face's pseudonormal; an edge or vertex: MeshTree::SignedDistance).
+//     If there is none, the point is farther than the margin; a ball gives its sign if it is outside,
+//     else a closest-point query beyond the margin decides and, for inside points, supplies the result.
+// Every closest-point search is bounded by |P - C| for the surface point C found for the previous point in
+// the traversal (consecutive points are close), which keeps the searches short. So points deep inside the
+// body are found, at the cost of one bounded query each, and surface-free boxes cost one query per box.
 #include "dishload/geometry/proximity.h"
 
 #include <algorithm>
