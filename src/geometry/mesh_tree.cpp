@@ -240,6 +240,7 @@ struct MeshTree::Impl {
   std::vector<Eigen::Vector3d> vertex_pseudonormals;  // per vertex, unit (zero if unused)
   std::vector<std::array<Eigen::Vector3d, 3>> edge_pseudonormals;  // per triangle, edge k = (k, k+1)
   double tiny_distance{0.0};  // below this a distance is "zero" for the normal (scale-relative)
+  Eigen::Vector3d lo{Eigen::Vector3d::Zero()}, hi{Eigen::Vector3d::Zero()};  // bounds of the used vertices
   int max_depth{0};
 
   // --- build ---------------------------------------------------------------------------------------
@@ -614,6 +615,11 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
       }
     }
   }
+  m.lo = m.hi = m.leaf_vertices[0];
+  for (const Eigen::Vector3d& v : m.leaf_vertices) {
+    m.lo = m.lo.cwiseMin(v);
+    m.hi = m.hi.cwiseMax(v);
+  }
   // Build scratch no longer needed.
   m.centroids = {};
   m.areas = {};
@@ -748,7 +754,10 @@ SignedDistanceResult MeshTree::SignedDistance(const Eigen::Vector3d& p_MQ) const
   r.triangle = f;
   r.feature = c->feature;
   const Eigen::Vector3d v = p_MQ - c->p_MC;
-  const bool inside = v.dot(pseudonormal) < 0.0;
+  // A point outside the bounds of the surface is outside it. The test matters for queries so far away
+  // (beyond ~1e7 mesh sizes) that rounding blurs which feature is closest, and with it the pseudonormal.
+  const bool in_bounds = (p_MQ.array() >= m.lo.array()).all() && (p_MQ.array() <= m.hi.array()).all();
+  const bool inside = in_bounds && v.dot(pseudonormal) < 0.0;
   r.signed_distance = inside ? -c->distance : c->distance;
   if (c->distance > m.tiny_distance) {
     r.normal_M = (inside ? -v : v) / c->distance;

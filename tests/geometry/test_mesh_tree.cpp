@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -605,4 +606,80 @@ TEST_CASE("mesh_tree: bad input throws InvalidInput", "[geometry][mesh_tree]") {
   // Moved-from and moved-to trees work.
   MeshTree moved = std::move(tree);
   CHECK(moved.ClosestPoint(Vector3d(2, 0, 0))->distance == Approx(1.5));
+}
+
+TEST_CASE("mesh_tree: exact far from the origin, at extreme scales and for far queries", "[geometry][mesh_tree]") {
+  // The distance queries prune with single-precision boxes made conservative; this checks that they stay
+  // exact when coordinates are large compared with the mesh, when the mesh is tiny or huge, and when the
+  // query is so far that the float path is bypassed.
+  Pcg32 rng(dishload::test::TestSeed(), 8);
+  const int count = dishload::test::TestCount(200);
+  struct Placement {
+    double scale;
+    double offset;
+  };
+  for (const Placement& pl : {Placement{1e-4, 0.0}, Placement{1e3, 0.0}, Placement{1.0, 1e4}, Placement{1e-3, 1e3},
+                              Placement{1e-2, -3e5}}) {
+    TriangleMesh m = PerturbedTorus(rng, 0.1, 0.03, 24, 10, 0.1);
+    m.Scale(pl.scale);
+    m.Transform(RandomRotation(rng), pl.offset * rng.UnitVector());
+    const MeshTree tree = MeshTree::Build(m);
+    const double size = Scale(m);
+    // Rounding of coordinates of magnitude |offset| + size, relative 1e-16, amplified a little by the
+    // subtractions in both closest-point computations.
+    const double tol = 1e-12 * (size + std::abs(pl.offset));
+    int errors = 0;
+    for (const Vector3d& p : QueryPoints(rng, m, count)) {
+      const double d = tree.ClosestPoint(p)->distance, d_bf = BruteDistance(m, p);
+      if (std::abs(d - d_bf) > tol) {
+        ++errors;
+        UNSCOPED_INFO("scale " << pl.scale << " offset " << pl.offset << " p " << p.transpose() << ": " << d
+                               << " vs " << d_bf);
+      }
+      const double r = rng.Uniform(0.0, 0.2) * size;
+      if (std::abs(d_bf - r) > tol && tree.ClosestPoint(p, r).has_value() != (d_bf <= r)) ++errors;
+    }
+    CHECK(errors == 0);
+    for (double far : {10.0, 1e3, 1e5}) {
+      // Far queries: exact up to the rounding of the query coordinates, relative 1e-16 of the distance;
+      // the closest-feature classification degrades like 1e-16 (distance / size)^2, harmless here.
+      const Vector3d p = m.vertices[0] + far * size * rng.UnitVector();
+      CAPTURE(pl.scale, pl.offset, far);
+      const double d = tree.ClosestPoint(p)->distance, d_bf = BruteDistance(m, p);
+      CHECK(d == Approx(d_bf).epsilon(1e-12));
+      CHECK(tree.SignedDistance(p).signed_distance == Approx(d_bf).epsilon(1e-12));  // outside
+      CHECK(tree.TrianglesWithin(p, (1 - 1e-9) * d_bf).empty());
+      CHECK_FALSE(tree.TrianglesWithin(p, (1 + 1e-9) * d_bf).empty());
+    }
+    // Beyond the range of the float bounds: the all-triangle fallback. Every surface point is within
+    // `size` of vertex 0, and the query is outside.
+    const Vector3d p = m.vertices[0] + 1e31 * rng.UnitVector();
+    const auto sd = tree.SignedDistance(p);
+    CHECK(std::abs(sd.signed_distance - (p - m.vertices[0]).norm()) <= size + 1e-15 * 1e31);
+    CHECK(sd.signed_distance > 0);
+  }
+}
+
+TEST_CASE("mesh_tree: concurrent queries give the serial results", "[geometry][mesh_tree]") {
+  Pcg32 rng(dishload::test::TestSeed(), 9);
+  const TriangleMesh m = PerturbedSphere(rng, 0.1, 32, 16, 0.05);
+  const MeshTree tree = MeshTree::Build(m);
+  const std::vector<Vector3d> q = QueryPoints(rng, m, 4 * dishload::test::TestCount(200));
+  std::vector<double> serial(q.size()), parallel(q.size());
+  std::vector<int> serial_hit(q.size()), parallel_hit(q.size());
+  auto work = [&](std::size_t begin, std::size_t end, std::vector<double>* d, std::vector<int>* h) {
+    for (std::size_t i = begin; i < end; ++i) {
+      (*d)[i] = tree.SignedDistance(q[i]).signed_distance;
+      const auto hit = tree.Raycast(q[i], Vector3d(1.0, 0.5, 0.25));
+      (*h)[i] = hit ? hit->triangle : -1;
+    }
+  };
+  work(0, q.size(), &serial, &serial_hit);
+  std::vector<std::thread> threads;
+  const std::size_t chunk = q.size() / 4;
+  for (std::size_t t = 0; t < 4; ++t)
+    threads.emplace_back(work, t * chunk, t == 3 ? q.size() : (t + 1) * chunk, &parallel, &parallel_hit);
+  for (std::thread& t : threads) t.join();
+  CHECK(serial == parallel);
+  CHECK(serial_hit == parallel_hit);
 }
