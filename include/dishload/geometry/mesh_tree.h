@@ -52,7 +52,8 @@ struct RayHit {
   int triangle{-1};
 };
 
-/// One node of the hierarchy (exposed for traversal by cloud-vs-mesh queries and tests).
+/// One node of the binary hierarchy (exposed for traversal by cloud-vs-mesh queries and tests). nodes() are
+/// in depth-first preorder: an internal node's left child is the next node.
 struct MeshTreeNode {
   Obb box;           ///< in M; contains every triangle below this node
   int left{-1};      ///< child node indices, -1 for a leaf
@@ -63,19 +64,25 @@ struct MeshTreeNode {
 };
 
 /// A bounding-volume hierarchy of oriented boxes over a mesh, built top-down with boxes fitted to the
-/// covariance of the triangles' area-weighted surface (or better). Immutable once built; queries are
-/// const and thread-safe.
+/// covariance of the triangles' area-weighted surface (Gottschalk et al. 1996), split at the mean along
+/// the box axis of least surface-area cost (median below depth 40, so the depth stays bounded). Immutable
+/// once built; queries are const, thread-safe and allocate nothing (TrianglesWithin allocates its
+/// result). The distance queries run on an internal 4-ary copy of nodes() with single-precision boxes
+/// made conservative; results are computed in double on the triangles and are exact to rounding.
 ///
 /// The mesh must have no NaN or infinite vertex, no out-of-range index and at least one triangle with
 /// non-zero area; zero-area triangles are kept out of the queries so that they cannot corrupt a result.
 /// Signed distances need a closed, consistently oriented mesh for their sign; on an open mesh the sign
 /// follows the pseudonormals and may be wrong away from the surface (mesh_check.h says which meshes are
-/// closed).
+/// closed). A query point outside the bounding box of the surface is always reported outside.
+/// Memory: about 300 B per triangle in all (mesh copy, normals and pseudonormals, both hierarchies).
 class MeshTree {
  public:
   /// Builds the tree; throws InvalidInput (naming the problem and the offending index or value) on bad
   /// input. The mesh is copied into the tree.
   static MeshTree Build(const TriangleMesh& mesh, const MeshTreeConfig& config = {});
+  // Every query throws InvalidInput on a non-finite point or direction, a negative bound or a zero
+  // direction.
 
   MeshTree(MeshTree&&) noexcept;
   MeshTree& operator=(MeshTree&&) noexcept;
@@ -84,7 +91,8 @@ class MeshTree {
   const TriangleMesh& mesh() const;
   const std::vector<MeshTreeNode>& nodes() const;  ///< nodes()[0] is the root
   const std::vector<int>& ordered_triangles() const;
-  /// Triangles excluded from queries for having (near) zero area.
+  /// Triangles excluded from queries for having (near) zero area: twice the area at most 1e-12 times the
+  /// longest edge squared (repeated or coincident corners, collinear corners). Ascending.
   const std::vector<int>& degenerate_triangles() const;
 
   /// Closest point on the surface to p_MQ. If `max_distance` is given and no surface point is within it,
@@ -92,7 +100,8 @@ class MeshTree {
   std::optional<ClosestPointResult> ClosestPoint(const Eigen::Vector3d& p_MQ,
                                                  double max_distance = INFINITY) const;
 
-  /// Signed distance at p_MQ, sign from the angle-weighted pseudonormal of the closest feature.
+  /// Signed distance at p_MQ, sign from the angle-weighted pseudonormal of the closest feature (face
+  /// normal, sum of the edge's face normals, or angle-weighted vertex normal; Baerentzen & Aanaes 2005).
   SignedDistanceResult SignedDistance(const Eigen::Vector3d& p_MQ) const;
 
   /// First hit of the ray origin + t direction for t in [0, max_t]; `direction` need not be unit (t is in
