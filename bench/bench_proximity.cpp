@@ -171,14 +171,18 @@ int main(int argc, char** argv) {
   std::printf("times are thread CPU time per query (wall-clock median of the fast query: %.1f us)\n",
               Percentile(wall_us, 0.5));
   std::printf("%-36s %10s %10s %12s %12s\n", "method", "median us", "p90 us", "points/query", "inside/query");
-  std::printf("%-36s %10.1f %10.1f %12.1f %12.1f\n", "FindPointsNearMesh (all poses)", med, p90,
-              Percentile(found, 0.5), Percentile(inside, 0.5));
+  char main_label[64];
+  std::snprintf(main_label, sizeof main_label, "FindPointsNearMesh, %.1f mm", margin * 1e3);
+  std::printf("%-36s %10.1f %10.1f %12.1f %12.1f\n", main_label, med, p90, Percentile(found, 0.5),
+              Percentile(inside, 0.5));
   for (const MarginRow& r : rows) {
     char label[64];
     std::snprintf(label, sizeof label, "FindPointsNearMesh, %.1f mm", r.margin * 1e3);
     std::printf("%-36s %10.1f %10.1f %12.1f %12s\n", label, r.median, r.p90, r.points, "");
   }
-  std::printf("%-36s %10.1f %10.1f %12.1f %12s\n", "brute force (subset)", base_med, base_p90,
+  char base_label[64];
+  std::snprintf(base_label, sizeof base_label, "brute force, %.1f mm (%d poses)", margin * 1e3, baseline_poses);
+  std::printf("%-36s %10.1f %10.1f %12.1f %12s\n", base_label, base_med, base_p90,
               Percentile(candidates, 0.5), "(cands)");
   std::printf("poses %d, baseline poses %d, speed-up (median, same subset) %.1fx, mismatches %d\n", poses,
               baseline_poses, base_med / sub_med, mismatches);
