@@ -338,7 +338,12 @@ class Parser {
       while (pos_ < s_.size() && s_[pos_] >= '0' && s_[pos_] <= '9') ++pos_;
       return pos_ > d0;
     };
+    const std::size_t int_start = pos_;
     if (!digits()) Fail("a digit");
+    if (s_[int_start] == '0' && pos_ - int_start > 1) {
+      pos_ = int_start;
+      Fail("no leading zero");
+    }
     if (pos_ < s_.size() && s_[pos_] == '.') {
       ++pos_;
       if (!digits()) Fail("a digit after '.'");

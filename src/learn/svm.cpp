@@ -44,20 +44,33 @@ LinearSvmModel TrainLinearSvm(const Eigen::MatrixXd& X, const Eigen::VectorXi& y
   }
   Eigen::VectorXd alpha = Eigen::VectorXd::Zero(n), w = Eigen::VectorXd::Zero(d);
   double wb = 0.0;
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
+  // Shrinking (Hsieh et al. 2008, section 3.2 / LIBLINEAR): a variable at a bound whose gradient points out of
+  // the box by more than last pass's extreme projected gradient leaves the active set; when the active set
+  // has converged, everything is reactivated and checked once more, so the stopping test is on all n.
+  std::vector<int> active(n);
+  std::iota(active.begin(), active.end(), 0);
   Pcg32 rng(config.seed);
   SvmReport rep;
-  double gap = std::numeric_limits<double>::infinity();
+  const double inf = std::numeric_limits<double>::infinity();
+  double gap = inf, pg_max_old = inf, pg_min_old = -inf;
   for (rep.iterations = 0; rep.iterations < config.max_epochs;) {
-    for (int k = n - 1; k > 0; --k) std::swap(order[k], order[rng.Below(static_cast<std::uint32_t>(k + 1))]);
-    double pg_max = -std::numeric_limits<double>::infinity(), pg_min = std::numeric_limits<double>::infinity();
-    for (int i : order) {
+    const int m_active = static_cast<int>(active.size());
+    for (int k = m_active - 1; k > 0; --k) std::swap(active[k], active[rng.Below(static_cast<std::uint32_t>(k + 1))]);
+    double pg_max = -inf, pg_min = inf;
+    std::size_t keep = 0;
+    for (std::size_t q = 0; q < active.size(); ++q) {
+      const int i = active[q];
       if (Qii[i] <= 0.0) continue;  // a zero example without bias: its alpha does not change the model
       const double G = s[i] * (Xr.row(i).dot(w) + B * wb) - 1.0;
       double PG = G;
-      if (alpha[i] <= 0.0) PG = std::min(G, 0.0);
-      else if (alpha[i] >= U[i]) PG = std::max(G, 0.0);
+      if (alpha[i] <= 0.0) {
+        if (G > pg_max_old) continue;  // shrink
+        PG = std::min(G, 0.0);
+      } else if (alpha[i] >= U[i]) {
+        if (G < pg_min_old) continue;  // shrink
+        PG = std::max(G, 0.0);
+      }
+      active[keep++] = i;
       pg_max = std::max(pg_max, PG);
       pg_min = std::min(pg_min, PG);
       if (PG == 0.0) continue;
@@ -67,9 +80,21 @@ LinearSvmModel TrainLinearSvm(const Eigen::MatrixXd& X, const Eigen::VectorXi& y
       w += delta * Xr.row(i).transpose();
       wb += delta * B;
     }
+    active.resize(keep);
     ++rep.iterations;
+    if (active.empty()) pg_max = pg_min = 0.0;
     gap = pg_max - pg_min;
-    if (gap < config.tolerance) break;
+    if (gap < config.tolerance) {
+      if (static_cast<int>(active.size()) == n) break;
+      active.resize(n);  // verify on the full set
+      std::iota(active.begin(), active.end(), 0);
+      pg_max_old = inf;
+      pg_min_old = -inf;
+      gap = inf;
+      continue;
+    }
+    pg_max_old = pg_max <= 0.0 ? inf : pg_max;
+    pg_min_old = pg_min >= 0.0 ? -inf : pg_min;
   }
   rep.gap = gap;
   rep.converged = gap < config.tolerance;

@@ -4,7 +4,7 @@
 /// probabilities by Platt scaling.
 ///
 /// * Linear, L1-loss (hinge) C-SVM by dual coordinate descent (Hsieh, Chang, Lin, Keerthi, Sundararajan,
-///   ICML 2008, Algorithm 1, without shrinking). As in LIBLINEAR (and scikit-learn's LinearSVC), the bias is
+///   ICML 2008, Algorithm 1, with the shrinking of their section 3.2). As in LIBLINEAR (and scikit-learn's LinearSVC), the bias is
 ///   a weight on a constant extra feature of value `bias_scale`, so it is regularised:
 ///     min_w  1/2 |w|^2 + 1/2 w_b^2 + sum_i C c_i max(0, 1 - s_i (w . x_i + bias_scale w_b)).
 ///   Dual: min_a 1/2 a^T Q a - e^T a, 0 <= a_i <= C c_i, Q_ij = s_i s_j (x_i . x_j + bias_scale^2).
@@ -28,7 +28,7 @@ struct LinearSvmConfig {
   double C = 1.0;            ///< > 0
   double bias_scale = 1.0;   ///< value of the constant feature carrying the bias (>= 0; 0: no bias)
   double tolerance = 1e-6;   ///< stop when max - min of the projected gradient is below this
-  int max_epochs = 20000;    ///< passes over the data (>= 1)
+  int max_epochs = 1000000;  ///< passes over the active (unshrunk) variables (>= 1); most are short
   std::uint64_t seed = 1;    ///< order of the coordinates in each pass (Pcg32)
 };
 
@@ -39,7 +39,7 @@ struct LinearSvmModel {
 };
 
 struct SvmReport {
-  int iterations{0};      ///< epochs (linear) or SMO steps (kernel)
+  int iterations{0};      ///< passes over the active set (linear) or SMO steps (kernel)
   double gap{0.0};        ///< stopping measure at the end (projected-gradient spread / maximal violation)
   bool converged{false};
   Eigen::VectorXd alpha;  ///< the dual variables, n (for checking the KKT conditions)
