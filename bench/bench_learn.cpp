@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,9 +19,13 @@
 #include "dishload/learn/svm.h"
 
 namespace {
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+// Process CPU seconds (the honest single-thread cost on a shared machine); wall time is printed at the end.
+struct Clock {
+  std::clock_t cpu;
+  std::chrono::steady_clock::time_point wall;
+};
+Clock Now() { return {std::clock(), std::chrono::steady_clock::now()}; }
+double Seconds(const Clock& t0) { return static_cast<double>(std::clock() - t0.cpu) / CLOCKS_PER_SEC; }
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,16 +45,17 @@ int main(int argc, char** argv) {
   const dishload::Standardizer st = dishload::Standardizer::Fit(X);
   const Eigen::MatrixXd Z = st.Apply(X);
   std::printf("n = %d, d = %d, positives %d, 1 thread\n", n, d, dishload::CountPositives(y));
-  std::printf("%-34s %10s %10s %12s\n", "trainer", "seconds", "train err", "iters");
+  std::printf("%-34s %10s %10s %12s\n", "trainer", "cpu s", "train err", "iters");
+  const Clock start = Now();
 
-  auto t0 = std::chrono::steady_clock::now();
+  Clock t0 = Now();
   dishload::LogisticReport lr;
   const auto lm = dishload::TrainLogistic(Z, y, {}, dishload::LogisticConfig{}, &lr);
   const double t_lr = Seconds(t0);
   const double e_lr = dishload::Confusion(y, dishload::Threshold(lm.Decision(Z))).Error();
   std::printf("%-34s %10.3f %10.4f %12d\n", "logistic (Newton, lambda 1)", t_lr, e_lr, lr.iterations);
 
-  t0 = std::chrono::steady_clock::now();
+  t0 = Now();
   dishload::SvmReport ls;
   dishload::LinearSvmConfig lc;
   lc.C = 1.0;
@@ -59,27 +65,29 @@ int main(int argc, char** argv) {
   const double e_ls = dishload::Confusion(y, dishload::Threshold(lsm.Decision(Z))).Error();
   std::printf("%-34s %10.3f %10.4f %12d\n", "linear SVM (dual CD, C 1, eps 1e-3)", t_ls, e_ls, ls.iterations);
 
-  t0 = std::chrono::steady_clock::now();
+  t0 = Now();
   dishload::SvmReport rs;
   dishload::RbfSvmConfig rc;
   rc.C = 1.0;
   rc.gamma = 1.0 / d;
   const auto rm = dishload::TrainRbfSvm(Z, y, {}, rc, &rs);
   const double t_rbf = Seconds(t0);
-  t0 = std::chrono::steady_clock::now();
+  t0 = Now();
   const Eigen::VectorXd fr = rm.Decision(Z);
   const double t_rbf_pred = Seconds(t0);
   const double e_rbf = dishload::Confusion(y, dishload::Threshold(fr)).Error();
   std::printf("%-34s %10.3f %10.4f %12d  (%d SVs; predicting %d: %.3f s)\n", "RBF SVM (SMO, C 1, gamma 1/36)", t_rbf,
               e_rbf, rs.iterations, static_cast<int>(rm.dual_coef.size()), n, t_rbf_pred);
 
-  t0 = std::chrono::steady_clock::now();
+  t0 = Now();
   dishload::TrainerConfig tc;
   tc.kind = dishload::ModelKind::kRbfSvm;
   const auto cl = dishload::TrainClassifier(X, y, tc);
   const double t_full = Seconds(t0);
   std::printf("%-34s %10.3f\n", "RBF + Platt (5-fold CV), total", t_full);
 
+  std::printf("wall time for everything: %.3f s\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start.wall).count());
   std::printf("{\"bench\":\"learn\",\"n\":%d,\"logistic_s\":%.4f,\"linear_svm_s\":%.4f,\"rbf_svm_s\":%.4f,"
               "\"rbf_platt_cv_s\":%.4f,\"rbf_sv\":%d}\n",
               n, t_lr, t_ls, t_rbf, t_full, static_cast<int>(rm.dual_coef.size()));

@@ -318,7 +318,11 @@ PlacementFeatureVector ComputePlacementFeatures(const PointCloud& cloud_W, const
   ValidateCandidate(candidate);
   const Region region = MakeRegion(candidate, config);
   Accumulator acc(region, AxesOf(config.vertical_axis));
-  for (const Eigen::Vector3d& p : cloud_W.points) acc.Add(p);
+  for (std::size_t k = 0; k < cloud_W.points.size(); ++k) {
+    const Eigen::Vector3d& p = cloud_W.points[k];
+    DISHLOAD_THROW_UNLESS(p.allFinite(), "cloud point " << k << " is not finite: " << p.transpose());
+    acc.Add(p);
+  }
   return acc.Finish(config, detail);
 }
 

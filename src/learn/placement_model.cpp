@@ -41,6 +41,13 @@ ModelKind ParseKind(const std::string& s, const std::string& path) {
 
 }  // namespace
 
+Eigen::VectorXd PlacementModel::ScoreCandidates(const HorizontalGridIndex& index_W,
+                                                const std::vector<PlacementCandidate>& candidates,
+                                                bool decision_values) const {
+  const Eigen::MatrixXd F = ComputePlacementFeaturesBatch(index_W, candidates, features);
+  return decision_values ? Decision(F) : Probability(F);
+}
+
 void SaveModel(const PlacementModel& model, const std::string& path) {
   CheckConsistent(model);
   const Classifier& c = model.classifier;

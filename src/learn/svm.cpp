@@ -140,7 +140,8 @@ class KernelRows {
       }
       Eigen::VectorXd& r = rows_[slot];
       r.noalias() = X_ * X_.row(i).transpose();
-      for (int k = 0; k < n_; ++k) r[k] = std::exp(-gamma_ * std::max(0.0, norms_[i] + norms_[k] - 2.0 * r[k]));
+      // Vectorised exp (Eigen's packet math); squared distances clamped at 0 against rounding.
+      r = (-gamma_ * (norms_.array() + norms_[i] - 2.0 * r.array()).cwiseMax(0.0)).exp().matrix();
       owner_[slot] = i;
       slot_of_[i] = slot;
     }
@@ -171,14 +172,17 @@ Eigen::VectorXd KernelSvmModel::Decision(const Eigen::MatrixXd& X) const {
                         "kernel SVM has " << support_vectors.cols() << "-dimensional support vectors, data has "
                                           << X.cols() << " features");
   Eigen::VectorXd out(X.rows());
-  const Eigen::VectorXd sv_norm = support_vectors.rowwise().squaredNorm();
-  for (Eigen::Index r = 0; r < X.rows(); ++r) {
-    const Eigen::VectorXd dots = support_vectors * X.row(r).transpose();
-    const double xn = X.row(r).squaredNorm();
-    double f = bias;
-    for (Eigen::Index k = 0; k < dots.size(); ++k)
-      f += dual_coef[k] * std::exp(-gamma * std::max(0.0, sv_norm[k] + xn - 2.0 * dots[k]));
-    out[r] = f;
+  const Eigen::ArrayXd sv_norm = support_vectors.rowwise().squaredNorm().array();
+  // Blocks of query rows: one matrix product per block (#SV by block), then exp and a matrix-vector product.
+  constexpr Eigen::Index kBlock = 256;
+  for (Eigen::Index r0 = 0; r0 < X.rows(); r0 += kBlock) {
+    const Eigen::Index m = std::min(kBlock, X.rows() - r0);
+    const Eigen::MatrixXd Q = X.middleRows(r0, m);
+    Eigen::MatrixXd D = support_vectors * Q.transpose();  // #SV by m dot products
+    const Eigen::ArrayXd qn = Q.rowwise().squaredNorm().array();
+    for (Eigen::Index c = 0; c < m; ++c)
+      D.col(c) = (-gamma * (sv_norm + qn[c] - 2.0 * D.col(c).array()).cwiseMax(0.0)).exp().matrix();
+    out.segment(r0, m) = (D.transpose() * dual_coef).array() + bias;
   }
   return out;
 }

@@ -359,4 +359,5 @@ TEST_CASE("placement features: bad input", "[learn][features]") {
   PointCloud bad = cloud;
   bad.points[3].z() = std::nan("");
   CHECK_THROWS_WITH(HorizontalGridIndex::Build(bad), Catch::Contains("point 3"));
+  CHECK_THROWS_WITH(ComputePlacementFeatures(bad, HandCandidate(0, 0, 0)), Catch::Contains("point 3"));
 }

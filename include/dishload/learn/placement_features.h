@@ -164,7 +164,8 @@ struct PlacementFeatureDetail {
 };
 
 /// The 36 features of one candidate over every point of `cloud_W` (brute force, O(N)).
-/// Throws InvalidInput on a bad config, a non-finite x or a footprint half size that is not > 0.
+/// Throws InvalidInput on a bad config, a non-finite x or cloud point, or a footprint half size that is
+/// not > 0.
 PlacementFeatureVector ComputePlacementFeatures(const PointCloud& cloud_W, const PlacementCandidate& candidate,
                                                 const FeatureConfig& config = {},
                                                 PlacementFeatureDetail* detail = nullptr);

@@ -14,6 +14,7 @@
 ///     "notes": "free text" }
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -33,6 +34,12 @@ struct PlacementModel {
   /// example from ComputePlacementFeaturesBatch.
   Eigen::VectorXd Decision(const Eigen::MatrixXd& X) const { return classifier.Decision(X); }
   Eigen::VectorXd Probability(const Eigen::MatrixXd& X) const { return classifier.Probability(X); }
+
+  /// p(valid) for each candidate: its features over `index_W` under this model's feature definition, then
+  /// Probability (or Decision when `decision_values`; SVMs without Platt need that). Throws InvalidInput when
+  /// the index's vertical axis is not the model's.
+  Eigen::VectorXd ScoreCandidates(const HorizontalGridIndex& index_W, const std::vector<PlacementCandidate>& candidates,
+                                  bool decision_values = false) const;
 };
 
 /// Writes the model; throws FileError naming the path on I/O failure and InvalidInput on an inconsistent
