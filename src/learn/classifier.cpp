@@ -25,14 +25,7 @@ Eigen::VectorXd Classifier::Decision(const Eigen::MatrixXd& X) const {
   DISHLOAD_THROW_UNLESS(X.cols() == num_features(),
                         "classifier expects " << num_features() << " features, got " << X.cols());
   const Eigen::MatrixXd Z = standardizer.Apply(X);
-  if (kind == ModelKind::kRbfSvm) {
-    KernelSvmModel m;
-    m.support_vectors = support_vectors;
-    m.dual_coef = dual_coef;
-    m.bias = bias;
-    m.gamma = gamma;
-    return m.Decision(Z);
-  }
+  if (kind == ModelKind::kRbfSvm) return RbfDecision(support_vectors, dual_coef, bias, gamma, Z);
   return (Z * weights).array() + bias;
 }
 

@@ -51,8 +51,11 @@ Region MakeRegion(const PlacementCandidate& c, const FeatureConfig& config) {
   r.av = config.alpha * r.hv;
   const double e1 = std::abs(r.cu) * r.au + std::abs(r.su) * r.av;
   const double e2 = std::abs(r.su) * r.au + std::abs(r.cu) * r.av;
-  r.lo = Eigen::Vector2d(r.x1 - e1, r.x2 - e2);
-  r.hi = Eigen::Vector2d(r.x1 + e1, r.x2 + e2);
+  // The hull is padded by a few ulps of the coordinates so that rounding in the rotated inside test can
+  // never accept a point the grid query skipped (the query is a superset; the test decides).
+  const double pad = 1e-12 * (1.0 + std::abs(r.x1) + std::abs(r.x2) + e1 + e2);
+  r.lo = Eigen::Vector2d(r.x1 - e1 - pad, r.x2 - e2 - pad);
+  r.hi = Eigen::Vector2d(r.x1 + e1 + pad, r.x2 + e2 + pad);
   return r;
 }
 

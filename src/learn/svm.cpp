@@ -167,10 +167,12 @@ int KernelSvmModel::num_support(int label) const {
   return static_cast<int>(label == 1 ? (dual_coef.array() > 0.0).count() : (dual_coef.array() < 0.0).count());
 }
 
-Eigen::VectorXd KernelSvmModel::Decision(const Eigen::MatrixXd& X) const {
-  DISHLOAD_THROW_UNLESS(X.cols() == support_vectors.cols(),
-                        "kernel SVM has " << support_vectors.cols() << "-dimensional support vectors, data has "
-                                          << X.cols() << " features");
+Eigen::VectorXd RbfDecision(const Eigen::MatrixXd& support_vectors, const Eigen::VectorXd& dual_coef, double bias,
+                            double gamma, const Eigen::MatrixXd& X) {
+  DISHLOAD_THROW_UNLESS(X.cols() == support_vectors.cols() && support_vectors.rows() == dual_coef.size(),
+                        "kernel SVM has " << support_vectors.rows() << " x " << support_vectors.cols()
+                                          << " support vectors and " << dual_coef.size()
+                                          << " coefficients; data has " << X.cols() << " features");
   Eigen::VectorXd out(X.rows());
   const Eigen::ArrayXd sv_norm = support_vectors.rowwise().squaredNorm().array();
   // Blocks of query rows: one matrix product per block (#SV by block), then exp and a matrix-vector product.
@@ -185,6 +187,10 @@ Eigen::VectorXd KernelSvmModel::Decision(const Eigen::MatrixXd& X) const {
     out.segment(r0, m) = (D.transpose() * dual_coef).array() + bias;
   }
   return out;
+}
+
+Eigen::VectorXd KernelSvmModel::Decision(const Eigen::MatrixXd& X) const {
+  return RbfDecision(support_vectors, dual_coef, bias, gamma, X);
 }
 
 KernelSvmModel TrainRbfSvm(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const Eigen::VectorXd& weights,

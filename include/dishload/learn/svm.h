@@ -70,6 +70,10 @@ struct KernelSvmModel {
   Eigen::VectorXd Decision(const Eigen::MatrixXd& X) const;  ///< sum_k dual_coef_k K(sv_k, x) + bias
 };
 
+/// sum_k coef_k exp(-gamma |sv_k - x|^2) + bias for each row x of X (n by d); sv is m by d, coef m.
+Eigen::VectorXd RbfDecision(const Eigen::MatrixXd& support_vectors, const Eigen::VectorXd& dual_coef, double bias,
+                            double gamma, const Eigen::MatrixXd& X);
+
 KernelSvmModel TrainRbfSvm(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const Eigen::VectorXd& weights,
                            const RbfSvmConfig& config, SvmReport* report = nullptr);
 
