@@ -1,6 +1,6 @@
 // Training and prediction times of the placement classifiers on n x 36 synthetic examples, single thread
 // (OMP_NUM_THREADS is forced to 1 for the trainers; the feature batch is also timed on one thread).
-//   bench_learn [n = 10000]
+//   bench_learn [n = 10000] [csv path: also write the examples, for timing other libraries on them]
 // Prints a table and one JSON line.
 #include <omp.h>
 
@@ -41,6 +41,16 @@ int main(int argc, char** argv) {
     for (int k = 0; k < d; ++k) X(i, k) = rng.Normal();
     const double z = 0.8 * X(i, 0) - 0.5 * X(i, 3) + 0.6 * X(i, 30) + std::sin(2.0 * X(i, 31)) - 0.4;
     y[i] = rng.Uniform() < 1.0 / (1.0 + std::exp(-2.0 * z)) ? 1 : 0;
+  }
+  if (argc > 2) {
+    std::FILE* f = std::fopen(argv[2], "w");
+    if (!f) return 2;
+    for (int i = 0; i < n; ++i) {
+      std::fprintf(f, "%d", y[i]);
+      for (int k = 0; k < d; ++k) std::fprintf(f, ",%.17g", X(i, k));
+      std::fprintf(f, "\n");
+    }
+    std::fclose(f);
   }
   const dishload::Standardizer st = dishload::Standardizer::Fit(X);
   const Eigen::MatrixXd Z = st.Apply(X);
