@@ -131,6 +131,8 @@ Classifier TrainClassifier(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, c
 Eigen::VectorXi StratifiedFolds(const Eigen::VectorXi& y, int k, std::uint64_t seed) {
   const int n = static_cast<int>(y.size());
   DISHLOAD_THROW_UNLESS(k >= 2 && k <= n, "stratified folds need 2 <= k <= n, got k = " << k << ", n = " << n);
+  for (int i = 0; i < n; ++i)
+    DISHLOAD_THROW_UNLESS(y[i] == 0 || y[i] == 1, "stratified folds: label " << i << " is " << y[i]);
   Eigen::VectorXi fold(n);
   Pcg32 rng(seed);
   int offset = 0;  // continue the round robin across classes so fold sizes stay balanced
@@ -143,8 +145,6 @@ Eigen::VectorXi StratifiedFolds(const Eigen::VectorXi& y, int k, std::uint64_t s
     for (std::size_t q = 0; q < idx.size(); ++q) fold[idx[q]] = static_cast<int>((offset + q) % k);
     offset = static_cast<int>((offset + idx.size()) % k);
   }
-  for (int i = 0; i < n; ++i)
-    DISHLOAD_THROW_UNLESS(y[i] == 0 || y[i] == 1, "stratified folds: label " << i << " is " << y[i]);
   return fold;
 }
 

@@ -254,13 +254,14 @@ HorizontalGridIndex HorizontalGridIndex::Build(const PointCloud& cloud_W, int ve
     cell = std::sqrt(area * config.target_points_per_cell / n);
     cell = std::max(cell, 1e-9);
   }
-  auto dims = [&](double c, long long* cols, long long* rows) {
-    *cols = static_cast<long long>(std::floor(extent.x() / c)) + 1;
-    *rows = static_cast<long long>(std::floor(extent.y() / c)) + 1;
+  // Grid dimensions in doubles first, so that a tiny cell over a huge extent cannot overflow an integer.
+  auto dims = [&](double c, double* cols, double* rows) {
+    *cols = std::floor(extent.x() / c) + 1.0;
+    *rows = std::floor(extent.y() / c) + 1.0;
   };
-  long long cols = 0, rows = 0;
+  double cols = 0, rows = 0;
   dims(cell, &cols, &rows);
-  while (cols * rows > config.max_cells) {
+  while (cols * rows > static_cast<double>(config.max_cells)) {
     cell *= 1.5;
     dims(cell, &cols, &rows);
   }
@@ -268,7 +269,7 @@ HorizontalGridIndex HorizontalGridIndex::Build(const PointCloud& cloud_W, int ve
   impl->origin = lo;
   impl->cols = static_cast<int>(cols);
   impl->rows = static_cast<int>(rows);
-  const std::size_t num_cells = static_cast<std::size_t>(cols * rows);
+  const std::size_t num_cells = static_cast<std::size_t>(impl->cols) * static_cast<std::size_t>(impl->rows);
   std::vector<int> cell_of(n);
   impl->start.assign(num_cells + 1, 0);
   for (int k = 0; k < n; ++k) {

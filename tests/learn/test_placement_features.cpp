@@ -361,3 +361,27 @@ TEST_CASE("placement features: bad input", "[learn][features]") {
   CHECK_THROWS_WITH(HorizontalGridIndex::Build(bad), Catch::Contains("point 3"));
   CHECK_THROWS_WITH(ComputePlacementFeatures(bad, HandCandidate(0, 0, 0)), Catch::Contains("point 3"));
 }
+
+TEST_CASE("placement features: grid index on degenerate clouds (a line, a single spot, far away)",
+          "[learn][features]") {
+  Pcg32 rng(dishload::test::TestSeed(73));
+  const FeatureConfig config;
+  std::vector<PointCloud> clouds(3);
+  for (int q = 0; q < 500; ++q) {
+    clouds[0].points.emplace_back(rng.Uniform(-1, 1), 0.0, rng.Uniform(0, 0.1));  // a line along X
+    clouds[1].points.emplace_back(0.01, -0.02, rng.Uniform(0, 0.1));             // one horizontal spot
+    clouds[2].points.emplace_back(1e6 + rng.Uniform(-0.2, 0.2), -3e5 + rng.Uniform(-0.2, 0.2), rng.Uniform(0, 0.1));
+  }
+  for (int c = 0; c < 3; ++c) {
+    const HorizontalGridIndex index = HorizontalGridIndex::Build(clouds[c]);
+    for (int k = 0; k < 50; ++k) {
+      PlacementCandidate cand;
+      const Eigen::Vector3d base = c == 2 ? Eigen::Vector3d(1e6, -3e5, 0) : Eigen::Vector3d::Zero();
+      cand.p_WX = base + Eigen::Vector3d(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.1, 0.1), 0.05);
+      cand.footprint.heading = rng.Uniform(-M_PI, M_PI);
+      cand.footprint.half_size = Eigen::Vector2d(rng.Uniform(0.01, 0.1), rng.Uniform(0.01, 0.1));
+      CAPTURE(c, k);
+      CHECK(ComputePlacementFeatures(index, cand, config) == ComputePlacementFeatures(clouds[c], cand, config));
+    }
+  }
+}
