@@ -33,6 +33,12 @@ constexpr int kMedianDepth = 40;
 // + 1 <= 72, the 4-ary tree is no deeper, and a 4-ary visit pushes at most 3 items: 3 * 73 + 1 <= 256.
 constexpr int kStackSize = 256;
 
+// Queries farther than this from the mesh's centre (in any coordinate) skip the single-precision bounds,
+// whose squares would overflow float near 1e19, and test every triangle.
+constexpr double kFloatRange = 1e15;
+// Queries farther than this are refused: squared distances would overflow double.
+constexpr double kMaxQueryRange = 1e100;
+
 // The hierarchy laid out for the distance queries: the binary tree collapsed into a 4-ary one whose
 // nodes hold the boxes of their (up to) four children in single precision, structure of arrays, so that
 // one visit computes four lower bounds in 4-wide SIMD (SSE / NEON through Eigen's Array4f) from 272
@@ -662,7 +668,7 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
       }
     }
   };
-  if (!((p - origin).cwiseAbs().maxCoeff() < 1e30)) {
+  if (!((p - origin).cwiseAbs().maxCoeff() < kFloatRange)) {
     // Too far for the float bounds (they would overflow): every triangle, still exact.
     test_leaf(0, static_cast<int>(tris.size()));
     *best_d2 = d2_best;
@@ -713,7 +719,9 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
 }
 
 std::optional<ClosestPointResult> MeshTree::ClosestPoint(const Eigen::Vector3d& p_MQ, double max_distance) const {
-  DISHLOAD_THROW_UNLESS(p_MQ.allFinite(), "MeshTree::ClosestPoint: query point is not finite: " << p_MQ.transpose());
+  DISHLOAD_THROW_UNLESS(p_MQ.allFinite() && (p_MQ - impl_->origin).cwiseAbs().maxCoeff() < kMaxQueryRange,
+                        "MeshTree::ClosestPoint: query point must be finite and within 1e100 of the mesh, got "
+                            << p_MQ.transpose());
   DISHLOAD_THROW_UNLESS(max_distance >= 0.0,
                         "MeshTree::ClosestPoint: max_distance must be >= 0, got " << max_distance);
   const Impl& m = *impl_;
@@ -743,7 +751,8 @@ std::optional<ClosestPointResult> MeshTree::ClosestPoint(const Eigen::Vector3d& 
 SignedDistanceResult MeshTree::SignedDistance(const Eigen::Vector3d& p_MQ) const {
   const Impl& m = *impl_;
   const std::optional<ClosestPointResult> c = ClosestPoint(p_MQ);
-  assert(c.has_value());
+  // Cannot fail for a query within range (ClosestPoint checked it) and a mesh with finite vertices.
+  if (!c) throw Error("MeshTree::SignedDistance: no closest point found (internal error)");
   const int f = c->triangle;
   const Eigen::Vector3d& pseudonormal =
       c->feature == MeshFeature::kFace   ? m.face_normals[f]
@@ -837,7 +846,8 @@ std::optional<RayHit> MeshTree::Raycast(const Eigen::Vector3d& p_MO, const Eigen
 }
 
 std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double distance) const {
-  DISHLOAD_THROW_UNLESS(p_MQ.allFinite(), "MeshTree::TrianglesWithin: query point is not finite: "
+  DISHLOAD_THROW_UNLESS(p_MQ.allFinite() && (p_MQ - impl_->origin).cwiseAbs().maxCoeff() < kMaxQueryRange,
+                        "MeshTree::TrianglesWithin: query point must be finite and within 1e100 of the mesh, got "
                                               << p_MQ.transpose());
   DISHLOAD_THROW_UNLESS(distance >= 0.0, "MeshTree::TrianglesWithin: distance must be >= 0, got " << distance);
   const Impl& m = *impl_;
@@ -853,7 +863,7 @@ std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double d
       }
     }
   };
-  if (!((p_MQ - m.origin).cwiseAbs().maxCoeff() < 1e30)) {
+  if (!((p_MQ - m.origin).cwiseAbs().maxCoeff() < kFloatRange)) {
     test_leaf(0, static_cast<int>(m.tris.size()));  // too far for the float bounds
   } else {
     const QuadQuery q = m.MakeQuadQuery(p_MQ);

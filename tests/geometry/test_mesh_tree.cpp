@@ -651,12 +651,17 @@ TEST_CASE("mesh_tree: exact far from the origin, at extreme scales and for far q
       CHECK(tree.TrianglesWithin(p, (1 - 1e-9) * d_bf).empty());
       CHECK_FALSE(tree.TrianglesWithin(p, (1 + 1e-9) * d_bf).empty());
     }
-    // Beyond the range of the float bounds: the all-triangle fallback. Every surface point is within
-    // `size` of vertex 0, and the query is outside.
-    const Vector3d p = m.vertices[0] + 1e31 * rng.UnitVector();
-    const auto sd = tree.SignedDistance(p);
-    CHECK(std::abs(sd.signed_distance - (p - m.vertices[0]).norm()) <= size + 1e-15 * 1e31);
-    CHECK(sd.signed_distance > 0);
+    // Very far: single-precision bounds with a huge slack, then beyond their range the all-triangle
+    // fallback. Every surface point is within `size` of vertex 0, and the query is outside.
+    for (double far : {1e12, 1e17, 1e31, 1e99}) {
+      const Vector3d p = m.vertices[0] + far * rng.UnitVector();
+      CAPTURE(pl.scale, pl.offset, far);
+      const auto sd = tree.SignedDistance(p);
+      CHECK(std::abs(sd.signed_distance - (p - m.vertices[0]).norm()) <= size + 1e-15 * far);
+      CHECK(sd.signed_distance > 0);
+      CHECK(tree.TrianglesWithin(p, 0.5 * far).empty());
+    }
+    CHECK_THROWS_AS(tree.ClosestPoint(m.vertices[0] + Vector3d(0, 0, 1e101)), dishload::InvalidInput);
   }
 }
 
