@@ -81,8 +81,8 @@ class MeshTree {
   /// Builds the tree; throws InvalidInput (naming the problem and the offending index or value) on bad
   /// input. The mesh is copied into the tree.
   static MeshTree Build(const TriangleMesh& mesh, const MeshTreeConfig& config = {});
-  // Every query throws InvalidInput on a non-finite point or direction, a negative bound or a zero
-  // direction.
+  // Every query throws InvalidInput on a non-finite point or direction, a distance query point farther
+  // than 1e100 from the mesh, a negative bound or a zero direction.
 
   MeshTree(MeshTree&&) noexcept;
   MeshTree& operator=(MeshTree&&) noexcept;
