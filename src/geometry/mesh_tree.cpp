@@ -50,9 +50,9 @@ constexpr double kMaxQueryRange = 1e100;
 struct QuadNode {
   Eigen::Array4f c[3];  // box centres relative to origin, component k of child j at c[k](j)
   Eigen::Array4f r[9];  // R_BM (rows = box axes) row-major: r[3 i + k](j) = R_BM(i, k) of child j
-  Eigen::Array4f h[3];  // half extents, rounded up; -inf in unused slots (their bound is +inf)
+  Eigen::Array4f h[3];  // half extents, rounded up; -inf in unused slots
   int child[4]{0, 0, 0, 0};  // internal child: its node; leaf child: its first ordered triangle
-  int count[4]{0, 0, 0, 0};  // leaf child: number of triangles (> 0); internal child: 0
+  int count[4]{0, 0, 0, 0};  // leaf child: number of triangles (> 0); internal child: 0; unused slot: -1
 };
 static_assert(sizeof(QuadNode) == 272, "QuadNode layout");
 
@@ -88,8 +88,6 @@ inline Eigen::Array4f QuadBounds(const QuadNode& n, const QuadQuery& q) {
 // Float bounds are scaled by this before pruning: |R_f y|^2 <= (1 + 4e-7) |y|^2 for float-rounded axes
 // R_f, and the float sum of squares adds another 2e-7.
 constexpr double kQuadShrink = 1.0 - 4e-6;
-
-
 
 // Asks for a node ahead of its visit (see PrefetchTriangles).
 inline void PrefetchQuad(const QuadNode* n) {
@@ -263,7 +261,8 @@ struct MeshTree::Impl {
   // --- queries ----------------------------------------------------------------------------------------
   // The query point in the quad nodes' frame, with the slack that makes their float bounds conservative:
   // the rounding of p to float, of p - c and of the 3-term dot products R (p - c), and of |.| - h, is at
-  // most ~8 u (|p|_1 + |c|_1 + |h|_1) with u = 2^-24; we take 16 u.
+  // most ~8 u (|p|_1 + |c|_1 + |h|_1) with u = 2^-24; we take 16 u, which also dwarfs the double
+  // rounding (~1e-16 of the coordinates) in refitting the half extents.
   QuadQuery MakeQuadQuery(const Eigen::Vector3d& p_MQ) const {
     const Eigen::Vector3d p = p_MQ - origin;
     const double u = std::ldexp(1.0, -24);
