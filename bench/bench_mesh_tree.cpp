@@ -70,13 +70,15 @@ struct Row {
   int queries{0}, brute_queries{0};
 };
 
-Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t seed) {
+// Query regimes: kNear, within 5% of the size from a random surface point (the simulator's typical
+// case); kBox, uniform in the bounds enlarged by 1.5 (inside, deep inside, outside); kMixed, half each.
+enum class Regime { kMixed, kNear, kBox };
+
+Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t seed, Regime regime) {
   Row row;
-  row.mesh = name;
+  row.mesh = name + (regime == Regime::kNear ? "_near" : regime == Regime::kBox ? "_box" : "");
   row.triangles = mesh.num_triangles();
   row.queries = n;
-  // Query points: half uniform in the bounds enlarged by 1.5 (many inside, some deep), half within 5% of
-  // the size from a random surface point (the simulator's typical case).
   Pcg32 rng(seed, 99);
   Vector3d lo, hi;
   mesh.CalcBounds(&lo, &hi);
@@ -84,7 +86,8 @@ Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t 
   const double size = (hi - lo).norm();
   std::vector<Vector3d> q;
   for (int i = 0; i < n; ++i) {
-    if (i % 2 == 0) {
+    const bool box = regime == Regime::kBox || (regime == Regime::kMixed && i % 2 == 0);
+    if (box) {
       q.push_back(rng.UniformInBox(mid - 1.5 * half, mid + 1.5 * half));
     } else {
       const int f = static_cast<int>(rng.Below(static_cast<std::uint32_t>(mesh.num_triangles())));
@@ -93,22 +96,30 @@ Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t 
     }
   }
 
-  auto t0 = Clock::now();
-  const MeshTree tree = MeshTree::Build(mesh);
-  auto t1 = Clock::now();
-  row.build_ours_ms = 1e3 * Seconds(t0, t1);
-
-  t0 = Clock::now();
-  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-  std::vector<fcl::Vector3d> verts(mesh.vertices.begin(), mesh.vertices.end());
-  std::vector<fcl::Triangle> tris;
-  tris.reserve(mesh.triangles.size());
-  for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
-  model->beginModel();
-  model->addSubModel(verts, tris);
-  model->endModel();
-  t1 = Clock::now();
-  row.build_fcl_ms = 1e3 * Seconds(t0, t1);
+  // Build times: the fastest of 3 builds each (FCL's includes copying the mesh into its types).
+  auto build_ours = [&] { return MeshTree::Build(mesh); };
+  auto build_fcl = [&] {
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    std::vector<fcl::Vector3d> verts(mesh.vertices.begin(), mesh.vertices.end());
+    std::vector<fcl::Triangle> tris;
+    tris.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) tris.emplace_back(t[0], t[1], t[2]);
+    model->beginModel();
+    model->addSubModel(verts, tris);
+    model->endModel();
+    return model;
+  };
+  row.build_ours_ms = row.build_fcl_ms = INFINITY;
+  for (int rep = 0; rep < 3; ++rep) {
+    double t0 = Clock::now();
+    const MeshTree scratch = build_ours();
+    row.build_ours_ms = std::min(row.build_ours_ms, 1e3 * Seconds(t0, Clock::now()));
+    t0 = Clock::now();
+    const auto scratch_fcl = build_fcl();
+    row.build_fcl_ms = std::min(row.build_fcl_ms, 1e3 * Seconds(t0, Clock::now()));
+  }
+  const MeshTree tree = build_ours();
+  const auto model = build_fcl();
 
   std::vector<double> d_ours(n), d_fcl(n);
   fcl::CollisionObjectd mesh_obj(model);
@@ -152,11 +163,10 @@ Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t 
   }
 
   row.brute_queries = std::min(n, 200);
-  t0 = Clock::now();
+  const double t0 = Clock::now();
   std::vector<double> d_brute(row.brute_queries);
   for (int i = 0; i < row.brute_queries; ++i) d_brute[i] = BruteDistance(mesh, q[i]);
-  t1 = Clock::now();
-  row.us_brute = 1e6 * Seconds(t0, t1) / row.brute_queries;
+  row.us_brute = 1e6 * Seconds(t0, Clock::now()) / row.brute_queries;
   for (int i = 0; i < row.brute_queries; ++i) row.max_err_brute = std::max(row.max_err_brute, std::abs(d_brute[i] - d_ours[i]));
   if (!std::isfinite(checksum)) std::printf("(checksum %g)\n", checksum);
   return row;
@@ -174,27 +184,27 @@ int main(int argc, char** argv) {
     TriangleMesh torus = dishload::MakeTorus(0.1, 0.03, 200, 50);
     Pcg32 rng(seed, 1);
     torus.Transform(rng.Rotation().toRotationMatrix(), Vector3d(0.1, -0.2, 0.3));
-    rows.push_back(Run("torus", torus, n, seed));
+    for (Regime r : {Regime::kMixed, Regime::kNear, Regime::kBox}) rows.push_back(Run("torus", torus, n, seed, r));
   }
   {
     // Radially perturbed UV sphere, 160 x 64 (20160 triangles): bumpy, with points deep inside.
     TriangleMesh sphere = dishload::MakeSphere(0.1, 160, 64);
     Pcg32 rng(seed, 2);
     for (Vector3d& v : sphere.vertices) v *= 1.0 + 0.02 * rng.Uniform(-1.0, 1.0);
-    rows.push_back(Run("bumpy_sphere", sphere, n, seed));
+    for (Regime r : {Regime::kMixed, Regime::kNear, Regime::kBox}) rows.push_back(Run("bumpy_sphere", sphere, n, seed, r));
   }
 
-  std::printf("%-13s %7s %9s | %11s %11s %11s %11s | %10s %9s | %8s %8s\n", "mesh", "tris", "queries",
+  std::printf("%-17s %7s %9s | %11s %11s %11s %11s | %10s %9s | %8s %8s\n", "mesh / queries", "tris", "queries",
               "ours CP", "ours SD", "FCL", "brute", "build ours", "build FCL", "x FCL", "x brute");
-  std::printf("%-13s %7s %9s | %11s %11s %11s %11s | %10s %9s | %8s %8s\n", "", "", "", "us/query", "us/query",
+  std::printf("%-17s %7s %9s | %11s %11s %11s %11s | %10s %9s | %8s %8s\n", "", "", "", "us/query", "us/query",
               "us/query", "us/query", "ms", "ms", "(CP)", "(CP)");
   for (const Row& r : rows) {
-    std::printf("%-13s %7d %9d | %11.3f %11.3f %11.3f %11.1f | %10.2f %9.2f | %8.1f %8.0f\n", r.mesh.c_str(), r.triangles,
+    std::printf("%-17s %7d %9d | %11.3f %11.3f %11.3f %11.1f | %10.2f %9.2f | %8.1f %8.0f\n", r.mesh.c_str(), r.triangles,
                 r.queries, r.us_closest, r.us_signed, r.us_fcl, r.us_brute, r.build_ours_ms, r.build_fcl_ms,
                 r.us_fcl / r.us_closest, r.us_brute / r.us_closest);
   }
   for (const Row& r : rows) {
-    std::printf("%-13s queries/s: ours CP %.0f, ours SD %.0f, FCL %.0f, brute %.0f; max |ours - FCL| %.2e, max |ours - brute| %.2e (brute on %d)\n",
+    std::printf("%-17s queries/s: ours CP %.0f, ours SD %.0f, FCL %.0f, brute %.0f; max |ours - FCL| %.2e, max |ours - brute| %.2e (brute on %d)\n",
                 r.mesh.c_str(), 1e6 / r.us_closest, 1e6 / r.us_signed, 1e6 / r.us_fcl, 1e6 / r.us_brute,
                 r.max_err_fcl, r.max_err_brute, r.brute_queries);
   }
