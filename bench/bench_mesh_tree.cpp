@@ -3,7 +3,7 @@
 // around each mesh. Prints a table, then one JSON line. Build in Release. Times are thread CPU time, the
 // fastest of 5 interleaved runs of each method.
 //
-//   bench_mesh_tree [num_queries=20000] [seed=7]
+//   bench_mesh_tree [num_queries=20000] [seed=7] [max_leaf_triangles=MeshTreeConfig default]
 #include <algorithm>
 #include <ctime>
 #include <cmath>
@@ -74,7 +74,8 @@ struct Row {
 // case); kBox, uniform in the bounds enlarged by 1.5 (inside, deep inside, outside); kMixed, half each.
 enum class Regime { kMixed, kNear, kBox };
 
-Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t seed, Regime regime) {
+Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t seed, Regime regime,
+        const dishload::MeshTreeConfig& config) {
   Row row;
   row.mesh = name + (regime == Regime::kNear ? "_near" : regime == Regime::kBox ? "_box" : "");
   row.triangles = mesh.num_triangles();
@@ -97,7 +98,7 @@ Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t 
   }
 
   // Build times: the fastest of 3 builds each (FCL's includes copying the mesh into its types).
-  auto build_ours = [&] { return MeshTree::Build(mesh); };
+  auto build_ours = [&] { return MeshTree::Build(mesh, config); };
   auto build_fcl = [&] {
     auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
     std::vector<fcl::Vector3d> verts(mesh.vertices.begin(), mesh.vertices.end());
@@ -177,6 +178,8 @@ Row Run(const std::string& name, const TriangleMesh& mesh, int n, std::uint64_t 
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20000;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 7;
+  dishload::MeshTreeConfig config;
+  if (argc > 3) config.max_leaf_triangles = std::max(1, std::atoi(argv[3]));
 
   std::vector<Row> rows;
   {
@@ -184,14 +187,14 @@ int main(int argc, char** argv) {
     TriangleMesh torus = dishload::MakeTorus(0.1, 0.03, 200, 50);
     Pcg32 rng(seed, 1);
     torus.Transform(rng.Rotation().toRotationMatrix(), Vector3d(0.1, -0.2, 0.3));
-    for (Regime r : {Regime::kMixed, Regime::kNear, Regime::kBox}) rows.push_back(Run("torus", torus, n, seed, r));
+    for (Regime r : {Regime::kMixed, Regime::kNear, Regime::kBox}) rows.push_back(Run("torus", torus, n, seed, r, config));
   }
   {
     // Radially perturbed UV sphere, 160 x 64 (20160 triangles): bumpy, with points deep inside.
     TriangleMesh sphere = dishload::MakeSphere(0.1, 160, 64);
     Pcg32 rng(seed, 2);
     for (Vector3d& v : sphere.vertices) v *= 1.0 + 0.02 * rng.Uniform(-1.0, 1.0);
-    for (Regime r : {Regime::kMixed, Regime::kNear, Regime::kBox}) rows.push_back(Run("bumpy_sphere", sphere, n, seed, r));
+    for (Regime r : {Regime::kMixed, Regime::kNear, Regime::kBox}) rows.push_back(Run("bumpy_sphere", sphere, n, seed, r, config));
   }
 
   std::printf("%-17s %7s %9s | %11s %11s %11s %11s | %10s %9s | %8s %8s\n", "mesh / queries", "tris", "queries",
@@ -208,7 +211,8 @@ int main(int argc, char** argv) {
                 r.mesh.c_str(), 1e6 / r.us_closest, 1e6 / r.us_signed, 1e6 / r.us_fcl, 1e6 / r.us_brute,
                 r.max_err_fcl, r.max_err_brute, r.brute_queries);
   }
-  std::printf("{\"bench\":\"mesh_tree\",\"seed\":%llu,\"queries\":%d", static_cast<unsigned long long>(seed), n);
+  std::printf("{\"bench\":\"mesh_tree\",\"seed\":%llu,\"queries\":%d,\"max_leaf_triangles\":%d",
+              static_cast<unsigned long long>(seed), n, config.max_leaf_triangles);
   for (const Row& r : rows) {
     std::printf(",\"%s\":{\"triangles\":%d,\"us_per_query\":{\"closest_point\":%.4f,\"signed_distance\":%.4f,"
                 "\"fcl_obbrss\":%.4f,\"brute_force\":%.2f},\"speedup_vs_fcl\":{\"closest_point\":%.2f,"
