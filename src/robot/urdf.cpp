@@ -292,7 +292,7 @@ RobotModel BuildModel(const urdf::ModelInterface& urdf, const std::string& sourc
   if (links.size() != urdf.links_.size()) {
     std::vector<std::string> unreached;
     for (const auto& [name, link] : urdf.links_)
-      if (link_index.count(name) == 0) unreached.push_back(name);
+      if (link_index.count(name) == 0) unreached.push_back("'" + name + "'");
     throw FileError(source, "links " + Join(unreached, ", ") + " are not reached from the root link '" +
                                 roots[0] + "': their joints form a cycle");
   }
@@ -306,6 +306,7 @@ RobotModel BuildModel(const urdf::ModelInterface& urdf, const std::string& sourc
     double multiplier = joint.mimic_multiplier, offset = joint.mimic_offset;
     std::string target = joint.mimic_joint;
     std::set<std::string> seen = {joint.name};
+    std::string chain = "'" + joint.name + "'";
     for (;;) {
       const auto it = joint_index.find(target);
       if (it == joint_index.end()) {
@@ -319,9 +320,10 @@ RobotModel BuildModel(const urdf::ModelInterface& urdf, const std::string& sourc
         joint.mimic_q_index = t.q_index;
         break;
       }
-      if (!seen.insert(target).second) {
-        throw FileError(source, "joint '" + joint.name + "' is part of a cycle of mimic joints through '" +
-                                    target + "'");
+      chain += " -> '" + target + "'";
+      if (!seen.insert(t.mimic_joint).second) {
+        throw FileError(source, "joint '" + joint.name + "' is part of a cycle of mimic joints (" + chain +
+                                    " -> '" + t.mimic_joint + "')");
       }
       // value = m * (m_t * q + o_t) + o
       offset = multiplier * t.mimic_offset + offset;

@@ -43,7 +43,7 @@ struct IkOptions {
   double null_space_gain = 0.05;
   /// Iterations per attempt, and attempts after the first (random restarts).
   int max_iterations = 150;
-  int max_restarts = 30;
+  int max_restarts = 100;
   /// Seed of the restart configurations.
   std::uint64_t seed = 1;
 };
