@@ -21,7 +21,7 @@ namespace {
 const Eigen::IOFormat kRow(Eigen::StreamPrecision, Eigen::DontAlignCols, " ", " ");
 
 const char* kUsage =
-    "usage: robot_info --urdf FILE [--link NAME] [--q v1,v2,...] [--package-path DIR]...\n"
+    "usage: robot_info --urdf FILE [--link NAME] [--q v1,v2,...] [--package-path DIR]... [--no-meshes]\n"
     "  Prints the kinematic tree, joint limits and collision shapes of FILE and, with --link, the pose\n"
     "  X_WL of link NAME at configuration q (radians / metres, one value per actuated joint, in the order\n"
     "  printed; default: zero clamped into the limits). --package-path adds a directory to search for\n"
