@@ -19,6 +19,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "dishload/core/error.h"
+#include "dishload/core/log.h"
 #include "dishload/geometry/mesh_io.h"
 
 namespace fs = std::filesystem;
@@ -63,7 +64,9 @@ urdf::ModelInterfaceSharedPtr ParseWithUrdfdom(const std::string& xml, const std
     }
     console_bridge::useOutputHandler(previous);
   }
-  if (!model) {
+  if (model) {
+    for (const std::string& message : handler.messages) Warn(source + ": urdfdom: " + message);
+  } else {
     throw FileError(source, "cannot parse URDF: " +
                                 (handler.messages.empty() ? std::string("urdfdom gave no reason")
                                                           : Join(handler.messages)));
@@ -332,6 +335,25 @@ RobotModel BuildModel(const urdf::ModelInterface& urdf, const std::string& sourc
     }
     joint.mimic_multiplier = multiplier;
     joint.mimic_offset = offset;
+  }
+  // A mimic joint's own limits are not enforced (q holds only the source joint); say so when the source's
+  // range drives it outside them.
+  std::vector<const Joint*> q_joint(static_cast<std::size_t>(nq), nullptr);
+  for (const Joint& joint : joints)
+    if (joint.q_index >= 0) q_joint[static_cast<std::size_t>(joint.q_index)] = &joint;
+  for (const Joint& joint : joints) {
+    if (!joint.is_mimic() || !joint.limits.has_position_limits()) continue;
+    const JointLimits& src = q_joint[static_cast<std::size_t>(joint.mimic_q_index)]->limits;
+    const double a = joint.mimic_multiplier * src.lower + joint.mimic_offset;
+    const double b = joint.mimic_multiplier * src.upper + joint.mimic_offset;
+    const double lo = std::min(a, b), hi = std::max(a, b);
+    if (!(lo >= joint.limits.lower - 1e-9 && hi <= joint.limits.upper + 1e-9)) {
+      std::ostringstream os;
+      os << source << ": mimic joint '" << joint.name << "' reaches [" << lo << ", " << hi
+         << "] over its source's limits, outside its own limits [" << joint.limits.lower << ", "
+         << joint.limits.upper << "], which are not enforced";
+      Warn(os.str());
+    }
   }
   return RobotModel(urdf.getName(), source, std::move(links), std::move(joints));
 }

@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "dishload/core/error.h"
+#include "dishload/core/log.h"
 #include "dishload/geometry/mesh_io.h"
 #include "dishload/robot/kinematics.h"
 #include "dishload/robot/urdf.h"
@@ -426,6 +427,23 @@ TEST_CASE("urdf errors: missing and unloadable mesh files, bad primitive sizes",
   CHECK_THAT(LoadError(Robot("  <link name=\"flat\"><collision><geometry><box size=\"0.1 0 0.1\"/></geometry>"
                              "</collision></link>\n" + RevoluteJoint("j", "base", "flat"))),
              Contains("flat") && Contains("box"));
+}
+
+TEST_CASE("urdf: our robots load without warnings; inconsistent mimic limits warn", "[robot][urdf]") {
+  std::vector<std::string> warnings;
+  const WarningSink previous = SetWarningSink([&](const std::string& m) { warnings.push_back(m); });
+  LoadUrdfFile(test::Arm7Path());
+  LoadUrdfFile(test::Arm5Path());
+  LoadUrdfFile(test::Ur5LikePath(), test::Ur5Options(false));
+  CHECK(warnings.empty());
+  LoadUrdfString(Robot("  <link name=\"a\"/><link name=\"b\"/>\n" + RevoluteJoint("lead", "base", "a") +
+                       "  <joint name=\"narrow\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>"
+                       "<axis xyz=\"0 0 1\"/><limit lower=\"0\" upper=\"0.5\" velocity=\"1\" effort=\"1\"/>"
+                       "<mimic joint=\"lead\" multiplier=\"2\"/></joint>\n"),
+                 {}, "mimic.urdf");
+  SetWarningSink(previous);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Contains("mimic.urdf") && Contains("narrow") && Contains("[-2, 2]"));
 }
 
 TEST_CASE("urdf errors: unknown link and joint names in lookups", "[robot][urdf][errors]") {
