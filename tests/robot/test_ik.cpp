@@ -143,22 +143,50 @@ TEST_CASE("ik: unreachable targets fail cleanly within the limits; limits bind",
   const Eigen::Vector3d p = CalcLinkPose(arm, r.q, "tool_frame").translation();
   CHECK(p.x() > 0.8);
 
-  // The planar chain with a tight limit on j2: a target that needs j2 beyond it is not reached, q stays in.
-  RobotModel chain = LoadUrdfString(test::PlanarChainUrdf());
+  // The planar chain with j2 limited to [-0.5, 0.5]: a full pose made with j2 = 1.0 needs j2 = +-1.0 (elbow
+  // up or down), so IK fails, and the best it finds holds j2 at its limit.
+  std::string xml = test::PlanarChainUrdf();
+  const std::string j2_limits = "<limit lower=\"-3\" upper=\"3\" velocity=\"2\" effort=\"10\"/>\n  </joint>\n  <joint name=\"j3\"";
+  REQUIRE(xml.find(j2_limits) != std::string::npos);
+  xml.replace(xml.find(j2_limits), j2_limits.size(),
+              "<limit lower=\"-0.5\" upper=\"0.5\" velocity=\"2\" effort=\"10\"/>\n  </joint>\n  <joint name=\"j3\"");
+  const RobotModel chain = LoadUrdfString(xml);
+  REQUIRE(chain.upper_limits()[2] == 0.5);
   Eigen::VectorXd q_true(4);
-  q_true << 0.0, 0.2, 2.9, 0.1;  // within [-3, 3]
-  Eigen::Isometry3d X_WT = CalcLinkPose(chain, q_true, "tip");
+  q_true << 0.1, 0.3, 1.0, -0.4;
+  const Eigen::Isometry3d X_WT = CalcLinkPose(chain, q_true, "tip");
+  options.max_restarts = 10;
+  const IkResult bound = SolveIk(chain, "tip", X_WT, Eigen::VectorXd::Zero(4), options);
+  CHECK_FALSE(bound.success);
+  CHECK(std::abs(bound.q[2]) == Approx(0.5));
+  CHECK(((bound.q - chain.lower_limits()).array() >= 0).all());
+  CHECK(((chain.upper_limits() - bound.q).array() >= 0).all());
+  // Position only, the redundant chain reaches the same point within the limits.
   IkOptions position_only;
   position_only.position_only = true;
-  const IkResult ok = SolveIk(chain, "tip", X_WT, Eigen::VectorXd::Zero(4), position_only);
-  CHECK(ok.success);
-  CHECK(ok.q.cwiseAbs().maxCoeff() <= 3.0);
+  const IkResult reached = SolveIk(chain, "tip", X_WT, Eigen::VectorXd::Zero(4), position_only);
+  CHECK(reached.success);
+  CHECK(std::abs(reached.q[2]) <= 0.5);
   // A seed outside the limits is clamped first.
   Eigen::VectorXd wild(4);
   wild << 5.0, -9.0, 9.0, 0.0;
   const IkResult clamped = SolveIk(chain, "tip", X_WT, wild, position_only);
+  CHECK(clamped.success);
   CHECK(clamped.q[0] <= 0.4);
   CHECK(clamped.q[0] >= -0.2);
+}
+
+TEST_CASE("ik: a finger link moved through mimic joints", "[robot][ik]") {
+  // finger_2_distal_link hangs off gripper_joint through two mimics (1:1, then 0.5): the Jacobian's
+  // mimic columns carry the solve.
+  const RobotModel arm = LoadUrdfFile(test::Arm7Path());
+  IkOptions position_only;
+  position_only.position_only = true;
+  const RoundTripStats s = RoundTrip(arm, "finger_2_distal_link", test::TestCount(50), test::TestSeed() + 11,
+                                     position_only);
+  CHECK(s.limit_violations == 0);
+  CHECK(s.error_violations == 0);
+  CHECK(s.solved >= static_cast<int>(std::ceil(0.98 * test::TestCount(50))));
 }
 
 TEST_CASE("ik: bad input is InvalidInput naming the link or option", "[robot][ik][errors]") {
