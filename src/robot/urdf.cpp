@@ -97,6 +97,25 @@ std::vector<std::string> SearchPath(const UrdfOptions& options) {
   return dirs;
 }
 
+// The directory of ROS package `package` under search-path entry `dir`: dir/package, dir itself when it is
+// named so, or else the lexicographically first directory named `package` holding a package.xml within
+// kPackageSearchDepth levels below dir (as rospack crawls a workspace). Empty when there is none.
+constexpr int kPackageSearchDepth = 3;
+fs::path FindPackage(const fs::path& dir, const std::string& package) {
+  std::error_code ec;
+  if (fs::is_directory(dir / package, ec)) return dir / package;
+  if (dir.filename() == package && fs::is_directory(dir, ec)) return dir;
+  if (!fs::is_directory(dir, ec)) return {};
+  fs::path best;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    if (it.depth() >= kPackageSearchDepth) it.disable_recursion_pending();
+    if (!it->is_directory(ec) || it->path().filename() != package) continue;
+    if (fs::is_regular_file(it->path() / "package.xml", ec) && (best.empty() || it->path() < best)) best = it->path();
+  }
+  return best;
+}
+
 bool StartsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 
 TriangleMesh LoadScaledMesh(const std::string& path, const Eigen::Vector3d& scale) {
@@ -108,9 +127,22 @@ TriangleMesh LoadScaledMesh(const std::string& path, const Eigen::Vector3d& scal
   return mesh;
 }
 
-void LoadShapeMesh(CollisionShape* shape, const std::string& source, const std::string& link) {
+// Loaded meshes by path and scale, so that a file used by several shapes is read once per model.
+using MeshCache = std::map<std::string, std::shared_ptr<const TriangleMesh>>;
+
+void LoadShapeMesh(CollisionShape* shape, const std::string& source, const std::string& link, MeshCache* cache) {
+  std::ostringstream key;
+  key.precision(17);
+  key << shape->mesh_path << '|' << shape->mesh_scale.x() << ' ' << shape->mesh_scale.y() << ' '
+      << shape->mesh_scale.z();
+  const auto hit = cache->find(key.str());
+  if (hit != cache->end()) {
+    shape->mesh = hit->second;
+    return;
+  }
   try {
     shape->mesh = std::make_shared<const TriangleMesh>(LoadScaledMesh(shape->mesh_path, shape->mesh_scale));
+    (*cache)[key.str()] = shape->mesh;
   } catch (const Error& e) {
     throw FileError(source, "link '" + link + "': cannot load collision mesh '" + shape->mesh_uri +
                                 "' (resolved to '" + shape->mesh_path + "'): " + e.what());
@@ -118,7 +150,8 @@ void LoadShapeMesh(CollisionShape* shape, const std::string& source, const std::
 }
 
 CollisionShape ConvertCollision(const urdf::Collision& collision, const std::string& source,
-                                const std::string& link, const std::string& urdf_dir, const UrdfOptions& options) {
+                                const std::string& link, const std::string& urdf_dir, const UrdfOptions& options,
+                                MeshCache* cache) {
   CollisionShape shape;
   shape.name = collision.name;
   shape.X_LS = ToIsometry(collision.origin);
@@ -167,7 +200,7 @@ CollisionShape ConvertCollision(const urdf::Collision& collision, const std::str
         throw FileError(source, "link '" + link + "': collision mesh '" + mesh.filename + "' resolved to '" +
                                     shape.mesh_path + "', which does not exist");
       }
-      if (options.load_meshes) LoadShapeMesh(&shape, source, link);
+      if (options.load_meshes) LoadShapeMesh(&shape, source, link, cache);
       break;
     }
     default: bad << "unknown geometry type " << static_cast<int>(g.type);
@@ -215,6 +248,7 @@ RobotModel BuildModel(const urdf::ModelInterface& urdf, const std::string& sourc
   std::vector<Link> links;
   std::vector<Joint> joints;
   std::map<std::string, int> link_index, joint_index;
+  MeshCache mesh_cache;
   std::vector<std::string> stack_links = {roots[0]};
   std::vector<std::string> via_joint = {""};
   while (!stack_links.empty()) {
@@ -279,7 +313,7 @@ RobotModel BuildModel(const urdf::ModelInterface& urdf, const std::string& sourc
     std::vector<urdf::CollisionSharedPtr> collisions = ul.collision_array;
     if (collisions.empty() && ul.collision) collisions.push_back(ul.collision);
     for (const auto& c : collisions)
-      if (c) link.collision.push_back(ConvertCollision(*c, source, link_name, urdf_dir, options));
+      if (c) link.collision.push_back(ConvertCollision(*c, source, link_name, urdf_dir, options, &mesh_cache));
     links.push_back(std::move(link));
     // Push children in reverse name order so that they pop in name order.
     auto it = child_joints.find(link_name);
@@ -370,13 +404,9 @@ std::string ResolveUrdfUri(const std::string& uri, const std::string& urdf_dir, 
     DISHLOAD_THROW_UNLESS(!package.empty(), "URI '" << uri << "' names no package");
     const std::vector<std::string> dirs = SearchPath(options);
     for (const std::string& dir : dirs) {
-      std::error_code ec;
-      if (fs::is_directory(fs::path(dir) / package, ec)) {
-        path = fs::path(dir) / package / relative;
-        break;
-      }
-      if (fs::path(dir).filename() == package && fs::is_directory(dir, ec)) {
-        path = fs::path(dir) / relative;
+      const fs::path package_dir = FindPackage(dir, package);
+      if (!package_dir.empty()) {
+        path = package_dir / relative;
         break;
       }
     }
@@ -414,9 +444,11 @@ RobotModel LoadUrdfFile(const std::string& path, const UrdfOptions& options) {
 
 RobotModel LoadCollisionMeshes(const RobotModel& model) {
   std::vector<Link> links = model.links();
+  MeshCache cache;
   for (Link& link : links)
     for (CollisionShape& shape : link.collision)
-      if (shape.type == CollisionShape::Type::kMesh && !shape.mesh) LoadShapeMesh(&shape, model.source(), link.name);
+      if (shape.type == CollisionShape::Type::kMesh && !shape.mesh)
+        LoadShapeMesh(&shape, model.source(), link.name, &cache);
   return RobotModel(model.name(), model.source(), std::move(links), model.joints());
 }
 

@@ -247,13 +247,16 @@ TEST_CASE("urdf: resource URIs resolve to normalised absolute paths", "[robot][u
   // A search-path entry that is the package directory itself.
   options.package_path = {test::RosPackagesDir() + "/ur_like_description"};
   CHECK(ResolveUrdfUri("package://ur_like_description/meshes/a.stl", "/x", options) == pkg + "/meshes/a.stl");
+  // A workspace directory a few levels above the package (found by its package.xml, as rospack does).
+  options.package_path = {test::SourcePath("tests")};
+  CHECK(ResolveUrdfUri("package://ur_like_description/meshes/a.stl", "/x", options) == pkg + "/meshes/a.stl");
   CHECK(ResolveUrdfUri("file:///tmp/m/../mesh.obj", "/x", options) == "/tmp/mesh.obj");
   CHECK(ResolveUrdfUri("meshes/b.dae", "/robots/urdf", options) == "/robots/urdf/meshes/b.dae");
   CHECK(ResolveUrdfUri("../meshes/b.dae", "/robots/urdf", options) == "/robots/meshes/b.dae");
   CHECK(ResolveUrdfUri("/abs/c.obj", "/robots/urdf", options) == "/abs/c.obj");
   const std::string msg = test::ThrownMessage<InvalidInput>(
       [&] { ResolveUrdfUri("package://no_such_pkg/m.stl", "/x", options); });
-  CHECK_THAT(msg, Contains("no_such_pkg") && Contains("ur_like_description"));
+  CHECK_THAT(msg, Contains("no_such_pkg") && Contains(test::SourcePath("tests")));
   CHECK_THAT(test::ThrownMessage<InvalidInput>([&] { ResolveUrdfUri("http://x/m.stl", "/x", options); }),
              Contains("http://x/m.stl"));
 }
@@ -262,10 +265,16 @@ TEST_CASE("urdf: file:// meshes and non-uniform mesh scale", "[robot][urdf]") {
   const std::string mesh = fs::absolute(test::RosPackagesDir() + "/ur_like_description/meshes/collision/wrist2.obj")
                                .lexically_normal().string();
   const std::string xml = Robot("  <link name=\"l\"><collision><geometry><mesh filename=\"file://" + mesh +
-                                "\" scale=\"2 1 -1\"/></geometry></collision></link>\n" +
-                                RevoluteJoint("j", "base", "l"));
-  const RobotModel model = LoadUrdfString(xml);
+                                "\" scale=\"2 1 -1\"/></geometry></collision>\n"
+                                "    <collision><geometry><mesh filename=\"wrist2.obj\" scale=\"2 1 -1\"/></geometry>"
+                                "</collision></link>\n" + RevoluteJoint("j", "base", "l"));
+  UrdfOptions options;
+  options.base_directory = fs::path(mesh).parent_path().string();  // for the relative "wrist2.obj"
+  const RobotModel model = LoadUrdfString(xml, options);
+  REQUIRE(model.links()[1].collision.size() == 2);
   const CollisionShape& s = model.links()[1].collision.at(0);
+  CHECK(model.links()[1].collision.at(1).mesh_path == mesh);
+  CHECK(model.links()[1].collision.at(1).mesh == s.mesh);  // the same file and scale is loaded once
   CHECK(s.mesh_path == mesh);
   REQUIRE(s.mesh);
   Eigen::Vector3d lo, hi;

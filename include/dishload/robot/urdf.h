@@ -7,9 +7,11 @@
 /// joint: floating and planar joints. Visual and inertial elements are parsed by urdfdom and ignored.
 ///
 /// Mesh filenames are resolved as
-///   - `package://pkg/rest`: `dir/pkg/rest` for the first directory `dir` of the search path (the options'
-///     package_path, then the entries of ROS_PACKAGE_PATH if set) that has a subdirectory `pkg`, or
-///     `dir/rest` when `dir` itself is named `pkg`;
+///   - `package://pkg/rest`: `P/rest`, where P is the package directory found in the first directory `dir`
+///     of the search path (the options' package_path, then the entries of ROS_PACKAGE_PATH if set) that
+///     has it: `dir/pkg`, or `dir` itself when it is named `pkg`, or else (like rospack crawling a
+///     workspace) the lexicographically first directory named `pkg` that holds a package.xml, at most
+///     three levels below `dir`;
 ///   - `file:///abs/path`: the absolute path;
 ///   - anything else: relative to the directory of the URDF file (the working directory for XML strings,
 ///     or `base_directory` when given).
