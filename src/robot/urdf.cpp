@@ -74,6 +74,20 @@ urdf::ModelInterfaceSharedPtr ParseWithUrdfdom(const std::string& xml, const std
   return model;
 }
 
+// urdfdom links own their children through shared_ptr; a URDF with a cycle therefore makes a reference
+// cycle that would leak. Breaking the child links when we are done frees any model.
+struct UrdfModelGuard {
+  urdf::ModelInterfaceSharedPtr model;
+  ~UrdfModelGuard() {
+    if (!model) return;
+    for (auto& entry : model->links_) {
+      entry.second->child_links.clear();
+      entry.second->child_joints.clear();
+      entry.second->parent_joint.reset();
+    }
+  }
+};
+
 Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   Eigen::Quaterniond quat(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
@@ -426,9 +440,9 @@ std::string ResolveUrdfUri(const std::string& uri, const std::string& urdf_dir, 
 }
 
 RobotModel LoadUrdfString(const std::string& xml, const UrdfOptions& options, const std::string& source_name) {
-  const urdf::ModelInterfaceSharedPtr urdf = ParseWithUrdfdom(xml, source_name);
+  const UrdfModelGuard urdf{ParseWithUrdfdom(xml, source_name)};
   const std::string dir = options.base_directory.empty() ? fs::current_path().string() : options.base_directory;
-  return BuildModel(*urdf, source_name, dir, options);
+  return BuildModel(*urdf.model, source_name, dir, options);
 }
 
 RobotModel LoadUrdfFile(const std::string& path, const UrdfOptions& options) {
@@ -437,9 +451,9 @@ RobotModel LoadUrdfFile(const std::string& path, const UrdfOptions& options) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw FileError(path, "cannot read URDF file");
-  const urdf::ModelInterfaceSharedPtr urdf = ParseWithUrdfdom(ss.str(), path);
+  const UrdfModelGuard urdf{ParseWithUrdfdom(ss.str(), path)};
   const std::string dir = fs::absolute(fs::path(path)).parent_path().string();
-  return BuildModel(*urdf, path, dir, options);
+  return BuildModel(*urdf.model, path, dir, options);
 }
 
 RobotModel LoadCollisionMeshes(const RobotModel& model) {

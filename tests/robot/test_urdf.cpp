@@ -333,6 +333,14 @@ TEST_CASE("urdf errors: malformed XML and a missing <robot>", "[robot][urdf][err
              Contains("bad_robot.urdf") && Contains("cannot parse URDF"));
   CHECK_THAT(LoadError("<robt name=\"r\"/>"), Contains("bad_robot.urdf") && Contains("robot"));
   CHECK_THAT(LoadError(""), Contains("bad_robot.urdf"));
+  // Numbers that are not numbers, in an origin and in a limit.
+  CHECK_THAT(LoadError(Robot("  <link name=\"a\"/>\n  <joint name=\"j\" type=\"fixed\"><parent link=\"base\"/>"
+                             "<child link=\"a\"/><origin xyz=\"1 two 3\"/></joint>\n")),
+             Contains("bad_robot.urdf") && Contains("cannot parse URDF"));
+  CHECK_THAT(LoadError(Robot("  <link name=\"a\"/>\n" + std::string("  <joint name=\"j\" type=\"revolute\">"
+                             "<parent link=\"base\"/><child link=\"a\"/><limit lower=\"abc\" upper=\"1\" "
+                             "velocity=\"1\" effort=\"1\"/></joint>\n"))),
+             Contains("bad_robot.urdf"));
   // Through a file too: the path leads the message.
   const std::string path = test::ScratchDir() + "/malformed.urdf";
   std::ofstream(path) << "<robot name=\"r\"><link name=\"a\">";
