@@ -2,7 +2,8 @@
 /// @file
 /// Damped-least-squares (Levenberg-Marquardt) inverse kinematics for the pose of one link frame.
 ///
-/// Each iteration solves (J^T W J + lambda^2 I) dq = J^T W e for the weighted 6-vector error
+/// Each iteration takes dq = J^T (J J^T + lambda^2 I)^-1 e (the damped least-squares step, equal to
+/// (J^T J + lambda^2 I)^-1 J^T e), J and e weighted, for the 6-vector error
 /// e = [w_R * log(R_WT * R_WQ^T); w_p * (p_WT - p_WQ)] (or the position rows alone), adapting lambda
 /// (halved after a step that lowers |e|, multiplied by 4 and the step rejected otherwise). Joint limits are
 /// respected by clamping, and joints clamped at a limit that the step pushes further out are frozen and the
@@ -51,7 +52,7 @@ struct IkOptions {
 struct IkResult {
   bool success = false;
   /// Best configuration found (within the joint limits), num_positions() entries.
-  Eigen::VectorXd q;
+  Eigen::VectorXd q{};
   /// |p_WT - p_WQ| in m and the rotation angle between the target and the achieved frame in rad, for q.
   double position_error = std::numeric_limits<double>::infinity();
   double angle_error = std::numeric_limits<double>::infinity();

@@ -42,7 +42,7 @@ struct JointLimits {
 };
 
 struct Joint {
-  std::string name;
+  std::string name{};
   JointType type = JointType::kFixed;
   int parent_link = -1;                                   ///< index into RobotModel::links()
   int child_link = -1;                                    ///< index into RobotModel::links()
@@ -81,10 +81,10 @@ struct CollisionShape {
 };
 
 struct Link {
-  std::string name;
+  std::string name{};
   int parent_joint = -1;          ///< index into RobotModel::joints(); -1 for the root
-  std::vector<int> child_joints;  ///< indices into RobotModel::joints()
-  std::vector<CollisionShape> collision;
+  std::vector<int> child_joints{};  ///< indices into RobotModel::joints()
+  std::vector<CollisionShape> collision{};
 };
 
 class RobotModel {
