@@ -232,3 +232,17 @@ TEST_CASE("kinematics: bad configurations and link names are InvalidInput", "[ro
   CHECK_THAT(test::ThrownMessage<InvalidInput>([&] { CalcJacobian(arm, bad, "tool_frame"); }),
              Contains("not finite"));
 }
+
+TEST_CASE("kinematics: a robot with a single link and no joints", "[robot][kinematics]") {
+  const RobotModel lone = LoadUrdfString(
+      "<robot name=\"lone\"><link name=\"only\"><collision><geometry><sphere radius=\"0.1\"/></geometry>"
+      "</collision></link></robot>");
+  CHECK(lone.num_links() == 1);
+  CHECK(lone.num_joints() == 0);
+  CHECK(lone.num_positions() == 0);
+  const Eigen::VectorXd q(0);
+  const Eigen::Isometry3d X_WB(Eigen::Translation3d(1, 2, 3));
+  CHECK(CalcLinkPose(lone, q, "only", X_WB).isApprox(X_WB));
+  CHECK(CalcJacobian(lone, q, "only").size() == 0);
+  CHECK(CalcCollisionPoses(lone, q, X_WB)[0].at(0).isApprox(X_WB));
+}
