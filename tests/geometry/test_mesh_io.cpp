@@ -553,3 +553,55 @@ TEST_CASE("mesh_io: bad files throw FileError naming the file", "[geometry][mesh
   CHECK_THROWS_WITH(SaveMesh(nan_out, nan_box), Catch::Contains("vertex 0"));
   CHECK_FALSE(fs::exists(nan_out));
 }
+
+TEST_CASE("mesh_io: corrupted OBJ and PLY files load or throw FileError, nothing else", "[geometry][mesh_io]") {
+  // Mutation fuzzing of our own parsers: truncations, byte flips and inserted bytes in valid files. Every
+  // outcome must be a mesh that passes the basic index checks, or a FileError naming the file.
+  CaptureWarnings warnings;  // collapsed triangles may warn
+  dishload::Pcg32 rng(dishload::test::TestSeed(), 24);
+  const int count = dishload::test::TestCount(2000) / 10;
+  const TriangleMesh torus = dishload::MakeTorus(0.1, 0.03, 8, 6);
+  std::vector<std::pair<std::string, std::string>> originals;  // extension, bytes
+  for (const std::string ext : {".obj", ".ply"}) {
+    const std::string path = Scratch("fuzz_original" + ext);
+    SaveMesh(path, torus);
+    originals.emplace_back(ext, ReadFile(path));
+  }
+  std::string ascii_ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  originals.emplace_back(".ply", ascii_ply);
+  int loaded = 0, rejected = 0, other = 0;
+  for (int i = 0; i < count; ++i) {
+    const auto& [ext, original] = originals[rng.Below(static_cast<std::uint32_t>(originals.size()))];
+    std::string bytes = original;
+    const int mutations = 1 + static_cast<int>(rng.Below(4));
+    for (int m = 0; m < mutations && !bytes.empty(); ++m) {
+      const std::uint32_t at = rng.Below(static_cast<std::uint32_t>(bytes.size()));
+      switch (rng.Below(4)) {
+        case 0: bytes.resize(at); break;
+        case 1: bytes[at] = static_cast<char>(rng.Below(256)); break;
+        case 2: bytes.insert(bytes.begin() + at, static_cast<char>(rng.Below(256))); break;
+        default: bytes[at] = "0123456789-+.e nan\n/"[rng.Below(20)]; break;  // plausible text damage
+      }
+    }
+    const std::string path = Scratch("fuzz_case" + ext);
+    WriteFile(path, bytes);
+    try {
+      const TriangleMesh m = LoadMesh(path);
+      const dishload::MeshReport r = dishload::CheckMesh(m);
+      CHECK(r.bad_index_triangles.empty());
+      CHECK(r.nonfinite_vertices.empty());
+      CHECK(m.num_triangles() > 0);
+      ++loaded;
+    } catch (const FileError& e) {
+      if (e.path() != path) ++other;
+      ++rejected;
+    } catch (const std::exception& e) {
+      UNSCOPED_INFO(e.what());
+      ++other;
+    }
+  }
+  CHECK(other == 0);
+  CHECK(loaded + rejected == count);
+}
