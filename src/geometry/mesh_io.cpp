@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -767,14 +768,18 @@ void SaveMesh(const std::string& path, const TriangleMesh& mesh) {
   static std::atomic<unsigned> counter{0};
   const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileError(path, "cannot be written (temporary file " + tmp + "): " + std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
+    std::FILE* out = std::fopen(tmp.c_str(), "wb");
+    if (out == nullptr) {
+      throw FileError(path, "cannot be written (temporary file " + tmp + "): " + std::strerror(errno));
+    }
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size() && std::fflush(out) == 0 &&
+                         ::fsync(::fileno(out)) == 0;  // on disk before the rename makes it visible
+    const int saved_errno = errno;
+    const bool closed = std::fclose(out) == 0;
+    if (!written || !closed) {
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw FileError(path, "write failed (temporary file " + tmp + ")");
+      throw FileError(path, "write failed (temporary file " + tmp + "): " + std::strerror(saved_errno));
     }
   }
   std::error_code ec;
