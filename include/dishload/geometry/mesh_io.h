@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// Reading meshes in any format assimp reads (OBJ, STL, PLY, DAE, glTF, ...) into one welded, indexed
-/// TriangleMesh, and writing OBJ and PLY.
+/// Reading meshes (OBJ and PLY with our own double-precision readers, STL, DAE, glTF/GLB and anything else
+/// assimp reads) into one welded, indexed TriangleMesh, and writing OBJ and PLY.
 
 #include <string>
 
