@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Geometry>
@@ -15,38 +16,72 @@ constexpr double kInv4Pi = 1.0 / (4.0 * M_PI);
 
 // Solid angle of triangle (a, b, c) as seen from the origin, corners already relative to Q.
 // Van Oosterom and Strackee 1983, eq. (8): tan(Omega/2) = a.(b x c) / (|a||b||c| + (a.b)|c| + (a.c)|b| + (b.c)|a|).
-double SolidAngleRelative(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+//
+// Q in the triangle's plane: the solid angle jumps from -2 pi to 2 pi across the triangle and its mean, 0,
+// is the value on the surface (which makes the winding number 1/2 there). Without a test the sign of a
+// rounding error in the numerator would pick one of the two limits. A point can only be placed on a
+// plane to within the precision of its coordinates, so Q counts as in the plane when its distance to it,
+// |a.(b x c)| / |(b - a) x (c - a)|, is at most `plane_tolerance` (a few ulps of the coordinates' size).
+double SolidAngleRelative(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                          double plane_tolerance) {
   const double la = a.norm(), lb = b.norm(), lc = c.norm();
   const double numerator = a.dot(b.cross(c));
-  // Q in the triangle's plane: the solid angle jumps from -2 pi to 2 pi across the triangle and its mean,
-  // 0, is the value on the surface (which makes the winding number 1/2 there). Without this test the sign
-  // of a rounding error in the numerator would pick one of the two limits.
-  if (std::abs(numerator) <= 1e-14 * la * lb * lc) return 0.0;
+  // |(b - a) x (c - a)| <= lb lc + lc la + la lb: a cheap filter before the exact distance test.
+  if (std::abs(numerator) <= plane_tolerance * (lb * lc + lc * la + la * lb) &&
+      std::abs(numerator) <= plane_tolerance * (b - a).cross(c - a).norm()) {
+    return 0.0;
+  }
   const double denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
   return 2.0 * std::atan2(numerator, denominator);
+}
+
+// 16 ulps of the largest coordinate magnitude involved.
+double PlaneTolerance(double coordinate_scale) {
+  return 16.0 * std::numeric_limits<double>::epsilon() * coordinate_scale;
+}
+
+double MaxAbsCoordinate(const std::vector<Eigen::Vector3d>& points) {
+  double s = 0.0;
+  for (const Eigen::Vector3d& p : points) {
+    if (p.allFinite()) s = std::max(s, p.cwiseAbs().maxCoeff());
+  }
+  return s;
 }
 
 }  // namespace
 
 double CalcTriangleSolidAngle(const Eigen::Vector3d& p_MA, const Eigen::Vector3d& p_MB,
                               const Eigen::Vector3d& p_MC, const Eigen::Vector3d& p_MQ) {
-  return SolidAngleRelative(p_MA - p_MQ, p_MB - p_MQ, p_MC - p_MQ);
+  const double scale = std::max({p_MA.cwiseAbs().maxCoeff(), p_MB.cwiseAbs().maxCoeff(), p_MC.cwiseAbs().maxCoeff(),
+                                 p_MQ.cwiseAbs().maxCoeff()});
+  return SolidAngleRelative(p_MA - p_MQ, p_MB - p_MQ, p_MC - p_MQ, PlaneTolerance(scale));
 }
 
-double CalcWindingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& p_MQ) {
+namespace {
+
+double WindingNumberWithScale(const TriangleMesh& mesh, const Eigen::Vector3d& p_MQ, double mesh_scale) {
+  const double tolerance = PlaneTolerance(std::max(mesh_scale, p_MQ.cwiseAbs().maxCoeff()));
   double omega = 0.0;
   for (int f = 0; f < mesh.num_triangles(); ++f) {
-    const double w = SolidAngleRelative(mesh.corner(f, 0) - p_MQ, mesh.corner(f, 1) - p_MQ, mesh.corner(f, 2) - p_MQ);
+    const double w =
+        SolidAngleRelative(mesh.corner(f, 0) - p_MQ, mesh.corner(f, 1) - p_MQ, mesh.corner(f, 2) - p_MQ, tolerance);
     if (std::isfinite(w)) omega += w;
   }
   return omega * kInv4Pi;
 }
 
+}  // namespace
+
+double CalcWindingNumber(const TriangleMesh& mesh, const Eigen::Vector3d& p_MQ) {
+  return WindingNumberWithScale(mesh, p_MQ, MaxAbsCoordinate(mesh.vertices));
+}
+
 std::vector<double> CalcWindingNumbers(const TriangleMesh& mesh, const std::vector<Eigen::Vector3d>& p_MQ) {
   const int n = static_cast<int>(p_MQ.size());
+  const double scale = MaxAbsCoordinate(mesh.vertices);
   std::vector<double> w(n);
 #pragma omp parallel for schedule(dynamic, 16)
-  for (int i = 0; i < n; ++i) w[i] = CalcWindingNumber(mesh, p_MQ[i]);
+  for (int i = 0; i < n; ++i) w[i] = WindingNumberWithScale(mesh, p_MQ[i], scale);
   return w;
 }
 
@@ -78,9 +113,11 @@ struct WindingNumberTree::Impl {
   WindingNumberTreeConfig config;
   std::vector<Eigen::Vector3d> a, b, c;  // corners of the triangles, in tree order
   std::vector<Node> nodes;
+  double coordinate_scale{0.0};  // largest vertex coordinate magnitude
 
   double Evaluate(const Eigen::Vector3d& q) const {
     const double beta2 = config.beta * config.beta;
+    const double plane_tolerance = PlaneTolerance(std::max(coordinate_scale, q.cwiseAbs().maxCoeff()));
     double omega = 0.0;
     int stack[128];
     int top = 0;
@@ -113,7 +150,9 @@ struct WindingNumberTree::Impl {
         continue;
       }
       if (node.left < 0) {
-        for (int i = node.first; i < node.first + node.count; ++i) omega += SolidAngleRelative(a[i] - q, b[i] - q, c[i] - q);
+        for (int i = node.first; i < node.first + node.count; ++i) {
+          omega += SolidAngleRelative(a[i] - q, b[i] - q, c[i] - q, plane_tolerance);
+        }
         continue;
       }
       stack[top++] = node.right;
@@ -208,6 +247,7 @@ WindingNumberTree WindingNumberTree::Build(const TriangleMesh& mesh, const Windi
   }
   auto impl = std::make_unique<Impl>();
   impl->config = config;
+  impl->coordinate_scale = MaxAbsCoordinate(mesh.vertices);
   const int nf = mesh.num_triangles();
   std::vector<Eigen::Vector3d> centroid(nf);
   for (int f = 0; f < nf; ++f) centroid[f] = (mesh.corner(f, 0) + mesh.corner(f, 1) + mesh.corner(f, 2)) / 3.0;

@@ -142,6 +142,33 @@ TEST_CASE("winding_number: hierarchical agrees with exact, near and far", "[geom
   }
 }
 
+TEST_CASE("winding_number: 1/2 on the surface of a closed mesh, exact and hierarchical", "[geometry][winding_number]") {
+  dishload::Pcg32 rng(dishload::test::TestSeed(), 4);
+  const TriangleMesh sphere = dishload::MakeSphere(0.1, 64, 32);
+  const WindingNumberTree tree = WindingNumberTree::Build(sphere);
+  const int count = dishload::test::TestCount(2000) / 10;
+  double exact_error = 0.0, fast_error = 0.0;
+  for (int i = 0; i < count; ++i) {
+    // A random point inside a random triangle, away from its edges (uniform barycentric coordinates, shrunk
+    // by 10% towards the centroid).
+    const int f = static_cast<int>(rng.Below(static_cast<std::uint32_t>(sphere.num_triangles())));
+    double u = rng.Uniform(), v = rng.Uniform();
+    if (u + v > 1.0) {
+      u = 1.0 - u;
+      v = 1.0 - v;
+    }
+    u = 0.9 * u + 0.1 / 3;
+    v = 0.9 * v + 0.1 / 3;
+    const Eigen::Vector3d p = (1 - u - v) * sphere.corner(f, 0) + u * sphere.corner(f, 1) + v * sphere.corner(f, 2);
+    exact_error = std::max(exact_error, std::abs(dishload::CalcWindingNumber(sphere, p) - 0.5));
+    fast_error = std::max(fast_error, std::abs(tree.Evaluate(p) - 0.5));
+  }
+  CHECK(exact_error < 1e-9);
+  CHECK(fast_error < 2e-3);
+  Report("on the surface, exact", exact_error);
+  Report("on the surface, hierarchical", fast_error);
+}
+
 TEST_CASE("winding_number: open and inverted boxes, points on the surface", "[geometry][winding_number]") {
   const TriangleMesh box = dishload::MakeBox({1.0, 1.0, 1.0});
   // At the centre each face subtends 4 pi / 6: without one face (two triangles) the number is 5/6.

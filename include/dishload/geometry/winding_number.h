@@ -26,7 +26,9 @@ namespace dishload {
 
 /// Solid angle (steradians, in [-2 pi, 2 pi]) subtended at p_MQ by the triangle (a, b, c), positive when Q
 /// is on the side opposite to the triangle's right-hand normal (that is, behind an outward-facing triangle).
-/// Zero when Q lies in the triangle's plane.
+/// Zero when Q lies in the triangle's plane, to within 16 ulps of the largest coordinate involved (a point
+/// computed on a triangle is only that close to its plane), so that the winding number on the surface is
+/// 1/2 and not, by the sign of a rounding error, 0 or 1.
 double CalcTriangleSolidAngle(const Eigen::Vector3d& p_MA, const Eigen::Vector3d& p_MB,
                               const Eigen::Vector3d& p_MC, const Eigen::Vector3d& p_MQ);
 
