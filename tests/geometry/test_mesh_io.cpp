@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
 #include "common/test_util.h"
@@ -231,9 +232,10 @@ TEST_CASE("mesh_io: OBJ and PLY round trips are exact and deterministic", "[geom
       CHECK(ReadFile(again) == bytes);
     }
   }
-  // The temporary files are gone.
+  // The temporary files are gone (only this test's files: others may be saving in parallel).
   for (const auto& entry : fs::directory_iterator(dishload::test::ScratchDir())) {
-    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("mesh_io_roundtrip", 0) == 0) CHECK(name.find(".tmp.") == std::string::npos);
   }
   CHECK(warnings.messages.empty());
 }
@@ -332,6 +334,21 @@ TEST_CASE("mesh_io: OBJ polygons, negative indices and texture/normal references
   CHECK(m.triangles[1] == Eigen::Vector3i(0, 2, 3));
   CHECK(m.triangles[2] == Eigen::Vector3i(4, 5, 6));
   CHECK(m.CalcArea() == Approx(1.5).epsilon(1e-15));
+
+  // A concave L (area 3) starting at a corner that cannot see the whole polygon: a fan from there would
+  // cover the notch; ear clipping gives four triangles, all facing +z, covering exactly the L. In the
+  // plane x = 1 with the normal along +x, to exercise the projection.
+  const std::string l_path = Scratch("concave_l.obj");
+  WriteFile(l_path,
+            "v 1 2 1\nv 1 1 1\nv 1 1 2\nv 1 0 2\nv 1 0 0\nv 1 2 0\n"
+            "f 1 2 3 4 5 6\n");
+  const TriangleMesh l = LoadMesh(l_path);
+  REQUIRE(l.num_triangles() == 4);
+  CHECK(l.CalcArea() == Approx(3.0).epsilon(1e-15));
+  for (int f = 0; f < 4; ++f) {
+    CAPTURE(f);
+    CHECK((l.corner(f, 1) - l.corner(f, 0)).cross(l.corner(f, 2) - l.corner(f, 0)).x() > 0.0);
+  }
 }
 
 TEST_CASE("mesh_io: PLY in ascii and big endian, with extra properties and elements", "[geometry][mesh_io]") {
@@ -511,6 +528,9 @@ TEST_CASE("mesh_io: bad files throw FileError naming the file", "[geometry][mesh
   const std::string no_ply = Scratch("not_a.ply");
   WriteFile(no_ply, "solid box\nendsolid\n");
   ExpectFileError(no_ply, "not a PLY file");
+  const std::string header_cut = Scratch("header_cut.ply");
+  WriteFile(header_cut, ply.substr(0, ply.find("element face")));
+  ExpectFileError(header_cut, "no 'end_header' line");
   // A DAE without any geometry, an STL that only has a header.
   const std::string empty_dae = Scratch("no_geometry.dae");
   WriteFile(empty_dae,
@@ -532,4 +552,56 @@ TEST_CASE("mesh_io: bad files throw FileError naming the file", "[geometry][mesh
   const std::string nan_out = Scratch("nan_box.obj");
   CHECK_THROWS_WITH(SaveMesh(nan_out, nan_box), Catch::Contains("vertex 0"));
   CHECK_FALSE(fs::exists(nan_out));
+}
+
+TEST_CASE("mesh_io: corrupted OBJ and PLY files load or throw FileError, nothing else", "[geometry][mesh_io]") {
+  // Mutation fuzzing of our own parsers: truncations, byte flips and inserted bytes in valid files. Every
+  // outcome must be a mesh that passes the basic index checks, or a FileError naming the file.
+  CaptureWarnings warnings;  // collapsed triangles may warn
+  dishload::Pcg32 rng(dishload::test::TestSeed(), 24);
+  const int count = dishload::test::TestCount(2000) / 10;
+  const TriangleMesh torus = dishload::MakeTorus(0.1, 0.03, 8, 6);
+  std::vector<std::pair<std::string, std::string>> originals;  // extension, bytes
+  for (const std::string ext : {".obj", ".ply"}) {
+    const std::string path = Scratch("fuzz_original" + ext);
+    SaveMesh(path, torus);
+    originals.emplace_back(ext, ReadFile(path));
+  }
+  std::string ascii_ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                          "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  originals.emplace_back(".ply", ascii_ply);
+  int loaded = 0, rejected = 0, other = 0;
+  for (int i = 0; i < count; ++i) {
+    const auto& [ext, original] = originals[rng.Below(static_cast<std::uint32_t>(originals.size()))];
+    std::string bytes = original;
+    const int mutations = 1 + static_cast<int>(rng.Below(4));
+    for (int m = 0; m < mutations && !bytes.empty(); ++m) {
+      const std::uint32_t at = rng.Below(static_cast<std::uint32_t>(bytes.size()));
+      switch (rng.Below(4)) {
+        case 0: bytes.resize(at); break;
+        case 1: bytes[at] = static_cast<char>(rng.Below(256)); break;
+        case 2: bytes.insert(bytes.begin() + at, static_cast<char>(rng.Below(256))); break;
+        default: bytes[at] = "0123456789-+.e nan\n/"[rng.Below(20)]; break;  // plausible text damage
+      }
+    }
+    const std::string path = Scratch("fuzz_case" + ext);
+    WriteFile(path, bytes);
+    try {
+      const TriangleMesh m = LoadMesh(path);
+      const dishload::MeshReport r = dishload::CheckMesh(m);
+      CHECK(r.bad_index_triangles.empty());
+      CHECK(r.nonfinite_vertices.empty());
+      CHECK(m.num_triangles() > 0);
+      ++loaded;
+    } catch (const FileError& e) {
+      if (e.path() != path) ++other;
+      ++rejected;
+    } catch (const std::exception& e) {
+      UNSCOPED_INFO(e.what());
+      ++other;
+    }
+  }
+  CHECK(other == 0);
+  CHECK(loaded + rejected == count);
 }
