@@ -92,6 +92,10 @@ Eigen::VectorXd Step(const Problem& p, const Evaluation& ev, const Eigen::Vector
   return dq;
 }
 
+// The null-space pull is switched off once the weighted error is below this (about a millimetre), so that
+// the last iterations converge at the full Levenberg-Marquardt rate.
+constexpr double kNullSpaceMerit = 1e-3;
+
 struct Attempt {
   Eigen::VectorXd q;
   Evaluation ev;
@@ -115,7 +119,7 @@ Attempt RunAttempt(const Problem& p, Eigen::VectorXd q, internal::KinematicsCach
     std::vector<int> free = p.active;
     Eigen::VectorXd dq;
     for (;;) {
-      dq = Step(p, ev, q, free, lambda, null_space);
+      dq = Step(p, ev, q, free, lambda, null_space && ev.merit > kNullSpaceMerit);
       std::vector<int> keep;
       for (int i : free) {
         const bool at_lo = q[i] <= p.lo[i] && dq[i] < 0, at_hi = q[i] >= p.hi[i] && dq[i] > 0;
@@ -133,9 +137,10 @@ Attempt RunAttempt(const Problem& p, Eigen::VectorXd q, internal::KinematicsCach
       lambda = std::max(0.5 * lambda, p.options.min_damping);
       null_space = true;
       if (slow > 10) break;  // crawling: likely a local minimum or a limit; restart
+    } else if (null_space) {
+      null_space = false;  // retry the same damping without the null-space pull first
     } else {
       lambda *= 4.0;
-      null_space = false;
       if (lambda > 1e3) break;  // no descent direction left
     }
   }

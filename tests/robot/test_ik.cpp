@@ -176,6 +176,32 @@ TEST_CASE("ik: unreachable targets fail cleanly within the limits; limits bind",
   CHECK(clamped.q[0] >= -0.2);
 }
 
+TEST_CASE("ik: on the redundant 7-DOF the null-space pull keeps joints nearer mid-range", "[robot][ik]") {
+  const RobotModel arm = LoadUrdfFile(test::Arm7Path());
+  const Eigen::VectorXd lo = arm.lower_limits(), hi = arm.upper_limits();
+  const int count = test::TestCount(100);
+  double deviation[2] = {0, 0};  // mean |q - mid| / half range over the six limited arm joints
+  int solved[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    Pcg32 rng(test::TestSeed() + 21);
+    IkOptions options;
+    options.null_space_gain = pass == 0 ? 0.0 : 0.2;
+    for (int k = 0; k < count; ++k) {
+      const Eigen::Isometry3d X_WT = CalcLinkPose(arm, test::RandomConfiguration(arm, &rng), "tool_frame");
+      const Eigen::VectorXd seed = test::RandomConfiguration(arm, &rng);
+      options.seed = static_cast<std::uint64_t>(k) + 1;
+      const IkResult r = SolveIk(arm, "tool_frame", X_WT, seed, options);
+      solved[pass] += r.success ? 1 : 0;
+      for (int i = 0; i < 6; ++i)
+        deviation[pass] += std::abs(r.q[i] - 0.5 * (lo[i] + hi[i])) / (0.5 * (hi[i] - lo[i])) / (6.0 * count);
+    }
+  }
+  CAPTURE(deviation[0], deviation[1]);
+  CHECK(solved[0] == count);
+  CHECK(solved[1] == count);
+  CHECK(deviation[1] < deviation[0] - 0.01);
+}
+
 TEST_CASE("ik: a finger link moved through mimic joints", "[robot][ik]") {
   // finger_2_distal_link hangs off gripper_joint through two mimics (1:1, then 0.5): the Jacobian's
   // mimic columns carry the solve.

@@ -41,7 +41,7 @@ struct IkOptions {
   /// Largest joint step per iteration (infinity norm, rad or m).
   double max_step = 0.4;
   /// Gain of the null-space pull towards mid-range (0 disables it).
-  double null_space_gain = 0.05;
+  double null_space_gain = 0.2;
   /// Iterations per attempt, and attempts after the first (random restarts).
   int max_iterations = 150;
   int max_restarts = 100;
