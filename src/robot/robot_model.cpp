@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "dishload/core/error.h"
+#include "dishload/geometry/primitives.h"
 
 namespace dishload {
 
@@ -16,6 +17,21 @@ const char* JointTypeName(JointType type) {
     case JointType::kPrismatic: return "prismatic";
   }
   return "unknown";
+}
+
+TriangleMesh MakeShapeMesh(const CollisionShape& shape, int slices) {
+  DISHLOAD_THROW_UNLESS(slices >= 3, "MakeShapeMesh: slices must be >= 3, got " << slices);
+  switch (shape.type) {
+    case CollisionShape::Type::kBox: return MakeBox(shape.box_size);
+    case CollisionShape::Type::kCylinder: return MakeCylinder(shape.radius, shape.length, slices);
+    case CollisionShape::Type::kSphere: return MakeSphere(shape.radius, slices, std::max(2, slices / 2));
+    case CollisionShape::Type::kMesh:
+      DISHLOAD_THROW_UNLESS(shape.mesh != nullptr, "MakeShapeMesh: mesh '" << shape.mesh_path
+                                                                           << "' was not loaded (load_meshes = false; "
+                                                                           << "call LoadCollisionMeshes)");
+      return *shape.mesh;
+  }
+  return {};
 }
 
 RobotModel::RobotModel(std::string name, std::string source, std::vector<Link> links, std::vector<Joint> joints)

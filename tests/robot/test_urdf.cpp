@@ -319,6 +319,41 @@ TEST_CASE("urdf: primitives and multiple collisions per link keep their origins"
   CHECK(X_WS[0].empty());
 }
 
+TEST_CASE("urdf: every collision shape is available as a closed mesh in its frame", "[robot][urdf]") {
+  const RobotModel arm = LoadUrdfFile(test::Arm7Path());
+  int shapes = 0;
+  for (const Link& link : arm.links()) {
+    for (const CollisionShape& s : link.collision) {
+      CAPTURE(link.name);
+      const TriangleMesh mesh = MakeShapeMesh(s);
+      REQUIRE_FALSE(mesh.empty());
+      Eigen::Vector3d lo, hi;
+      mesh.CalcBounds(&lo, &hi);
+      Eigen::Vector3d half = 0.5 * s.box_size;
+      if (s.type == CollisionShape::Type::kCylinder) half = Eigen::Vector3d(s.radius, s.radius, 0.5 * s.length);
+      CHECK((hi - half).cwiseAbs().maxCoeff() < 1e-12);
+      CHECK((lo + half).cwiseAbs().maxCoeff() < 1e-12);
+      ++shapes;
+    }
+  }
+  CHECK(shapes == 16);
+  CollisionShape sphere;
+  sphere.type = CollisionShape::Type::kSphere;
+  sphere.radius = 0.1;
+  Eigen::Vector3d lo, hi;
+  MakeShapeMesh(sphere, 16).CalcBounds(&lo, &hi);
+  CHECK(hi.z() == Approx(0.1));
+  // Mesh shapes give the loaded mesh, or say that it was not loaded.
+  const RobotModel ur = LoadUrdfFile(test::Ur5LikePath(), test::Ur5Options(true));
+  const CollisionShape& base = ur.links()[static_cast<std::size_t>(ur.GetLinkIndex("base_link"))].collision.at(0);
+  CHECK(MakeShapeMesh(base).num_triangles() == base.mesh->num_triangles());
+  const RobotModel lazy = LoadUrdfFile(test::Ur5LikePath(), test::Ur5Options(false));
+  CHECK_THAT(test::ThrownMessage<InvalidInput>([&] {
+               MakeShapeMesh(lazy.links()[static_cast<std::size_t>(lazy.GetLinkIndex("base_link"))].collision.at(0));
+             }),
+             Contains("base.stl") && Contains("not loaded"));
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // Bad input: each case names the file and the joint or link concerned, and never crashes.
 

@@ -80,6 +80,11 @@ struct CollisionShape {
   std::shared_ptr<const TriangleMesh> mesh{};
 };
 
+/// The shape as a closed triangle mesh in its own frame S (primitives tessellated with primitives.h, `slices`
+/// around the axis of cylinders and spheres; meshes returned as loaded). Throws InvalidInput for a mesh
+/// shape whose mesh was not loaded (see UrdfOptions::load_meshes) or slices < 3.
+TriangleMesh MakeShapeMesh(const CollisionShape& shape, int slices = 24);
+
 struct Link {
   std::string name{};
   int parent_joint = -1;          ///< index into RobotModel::joints(); -1 for the root
