@@ -110,7 +110,7 @@ TEST_CASE("ik: the third-party UR5-like arm, with a base pose and a tool point",
   CHECK((CalcLinkPose(ur, r.q, "tool0", options.X_WB) * options.p_LQ - X_WT.translation()).norm() < kPositionAccept);
 }
 
-TEST_CASE("ik: deterministic for a given seed; joints off the chain keep their seed values", "[robot][ik]") {
+TEST_CASE("ik: deterministic for a given seed and joints off the chain keep their seed values", "[robot][ik]") {
   const RobotModel arm = LoadUrdfFile(test::Arm7Path());
   Pcg32 rng(test::TestSeed() + 3);
   for (int k = 0; k < 10; ++k) {
@@ -128,7 +128,7 @@ TEST_CASE("ik: deterministic for a given seed; joints off the chain keep their s
   }
 }
 
-TEST_CASE("ik: unreachable targets fail cleanly within the limits; limits bind", "[robot][ik]") {
+TEST_CASE("ik: unreachable targets fail cleanly within the limits and limits bind", "[robot][ik]") {
   const RobotModel arm = LoadUrdfFile(test::Arm7Path());
   IkOptions options;
   options.max_restarts = 3;

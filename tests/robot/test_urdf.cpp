@@ -212,7 +212,7 @@ TEST_CASE("urdf: a third-party ROS-style UR5-like description loads with package
   CHECK(X_WT.translation().isApprox(Eigen::Vector3d(0.81725, 0.19145, -0.005491), 1e-4));
 }
 
-TEST_CASE("urdf: meshes can be loaded later; ROS_PACKAGE_PATH is searched", "[robot][urdf]") {
+TEST_CASE("urdf: meshes can be loaded later and ROS_PACKAGE_PATH is searched", "[robot][urdf]") {
   UrdfOptions options = test::Ur5Options(/*load_meshes=*/false);
   const RobotModel lazy = LoadUrdfFile(test::Ur5LikePath(), options);
   for (const Link& link : lazy.links())
@@ -481,7 +481,7 @@ TEST_CASE("urdf errors: missing and unloadable mesh files, bad primitive sizes",
              Contains("flat") && Contains("box"));
 }
 
-TEST_CASE("urdf: our robots load without warnings; inconsistent mimic limits warn", "[robot][urdf]") {
+TEST_CASE("urdf: our robots load without warnings and inconsistent mimic limits warn", "[robot][urdf]") {
   std::vector<std::string> warnings;
   const WarningSink previous = SetWarningSink([&](const std::string& m) { warnings.push_back(m); });
   LoadUrdfFile(test::Arm7Path());
