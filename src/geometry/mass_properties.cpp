@@ -99,8 +99,8 @@ MassProperties FromIntegrals(const VolumeIntegrals& in, const Eigen::Vector3d& o
 // is 96 cells along the longest side. Each cell counts as inside when the winding number at its centre
 // exceeds 1/2 (midpoint rule). Measured in test_mass_properties.cpp on meshes with one triangle removed
 // (box, rotated box, sphere, torus): volume within 1e-4 and inertia within 5e-4 of the closed mesh's exact
-// figures. The error grows with the ratio of the cell size to the thickness of the thinnest part (a cup's
-// wall a few cells thick can be off by tens of percent), which the warning says.
+// figures. The error grows with the ratio of the cell size to the thickness of the thinnest part (a cup
+// whose wall is 3 cells thick: 1.5%; thinner walls are worse), which the warning says.
 constexpr int kCoarseCells = 32;
 constexpr int kRefine = 3;
 
@@ -135,8 +135,9 @@ MassProperties VoxelFallback(const TriangleMesh& mesh, const MeshReport& report,
       for (int i = 0; i < n.x(); ++i) points.push_back(centre(i, j, k));
   const std::vector<double> w = tree.Evaluate(points);
 
-  // Coarse cells to refine: those a triangle's bounding box touches (the surface may cross them), and those
-  // whose value is not clearly 0 or 1 (where the 1/2 level set spans a hole, away from any triangle).
+  // Coarse cells to refine: those the surface may cross (cut by a triangle's plane within the triangle's
+  // bounding box), and those whose value is not clearly 0 or 1 (where the 1/2 level set spans a hole, away
+  // from any triangle).
   std::vector<bool> is_refined(num_coarse, false);
   auto cell_of = [&](double x, int axis) {
     return std::clamp(static_cast<int>(std::floor((x - lo[axis]) / h[axis])), 0, n[axis] - 1);
