@@ -16,7 +16,7 @@ TEST_CASE("random: PCG32 matches the reference output of pcg32_random_r", "[core
   for (std::uint32_t e : expected) CHECK(rng.Next() == e);
 }
 
-TEST_CASE("random: same seed, same stream; different seeds differ", "[core][random]") {
+TEST_CASE("random: same seed gives the same stream, different seeds differ", "[core][random]") {
   Pcg32 a(7), b(7), c(8);
   int same_c = 0;
   for (int i = 0; i < 1000; ++i) {
