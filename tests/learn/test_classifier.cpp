@@ -39,7 +39,7 @@ TEST_CASE("stratified folds: balanced per class, seeded", "[learn][cv]") {
   CHECK_THROWS_AS(dishload::StratifiedFolds(y, 104, 7), dishload::InvalidInput);
 }
 
-TEST_CASE("classifier: standardisation is stored and used; constant features are harmless", "[learn][classifier]") {
+TEST_CASE("classifier: standardisation is stored and used, and constant features are harmless", "[learn][classifier]") {
   Pcg32 rng(dishload::test::TestSeed(42));
   auto p = dishload::test::GaussianClasses(rng, 300, 5, 0.8);
   p.X.col(1) *= 1000.0;

@@ -78,7 +78,7 @@ TEST_CASE("linear SVM: KKT conditions and w = sum a_i s_i x_i", "[learn][svm]") 
   }
 }
 
-TEST_CASE("RBF SVM: separable data (rings) -> zero training error; linear SVM cannot", "[learn][svm]") {
+TEST_CASE("RBF SVM: separable data (rings) -> zero training error, which a linear SVM cannot reach", "[learn][svm]") {
   Pcg32 rng(dishload::test::TestSeed(23));
   const auto p = dishload::test::Rings(rng, 300, 3);
   dishload::RbfSvmConfig cfg;
