@@ -48,3 +48,25 @@ TEST_CASE("layering: no domain includes a domain above or beside it", "[core][la
   CHECK(files > 0);
   CHECK(violations == 0);
 }
+
+TEST_CASE("layering: no test name holds a semicolon, which CMake would split into two empty tests",
+          "[core][layering]") {
+  const std::regex name_re(R"(TEST_CASE\s*\(\s*"([^"]*)\")");
+  int names = 0, bad = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(dishload::test::SourcePath("tests"))) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".cpp") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    while (std::getline(in, line)) {
+      std::smatch m;
+      if (!std::regex_search(line, m, name_re)) continue;
+      ++names;
+      if (m[1].str().find(';') != std::string::npos) {
+        ++bad;
+        UNSCOPED_INFO(entry.path().string() << ": " << m[1].str());
+      }
+    }
+  }
+  CHECK(names > 0);
+  CHECK(bad == 0);
+}
