@@ -1,0 +1,124 @@
+#pragma once
+/// @file
+/// A rigid-body world: dynamic bodies under gravity against a static environment (the container as a point
+/// cloud, the scanned case, or as a mesh), stepped by a velocity-level complementarity formulation
+/// (Anitescu & Potra 1997; Stewart & Trinkle 1996) solved with our projected Gauss-Seidel.
+///
+/// One step of length h:
+///  1. contacts at the current poses: environment points within a margin of (or inside) each body, via
+///     FindPointsNearMesh, plus body-body contacts from one body's surface samples against the other's
+///     OBB tree; reduced to a few representative contacts per body pair (deepest per cell of a grid in
+///     the body frame and per normal direction);
+///  2. free velocities v* = v + h g (and the gyroscopic term);
+///  3. PGS on the contact rows: per contact a normal row 0 <= lambda_n perp (gap velocity - target) >= 0 and
+///     two friction rows with |lambda_t| <= mu lambda_n (Coulomb's law as a box); the normal target is the
+///     restitution velocity for impacts, or -gap/h for contacts not yet touching (speculative contacts,
+///     which keep fast bodies from tunnelling through thin wires);
+///  4. split-impulse penetration correction: a second, frictionless PGS on pseudo-velocities that push
+///     penetrating contacts apart by erp * (depth - slop) / h, applied to positions only, so that correcting
+///     penetration never adds kinetic energy;
+///  5. symplectic Euler on positions, exponential map on orientations.
+/// Warm starting reuses last step's impulses for contacts in the same cell. All scratch memory belongs to
+/// the world and is reused; a world is single-threaded and deterministic; run independent worlds in
+/// parallel.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dishload/geometry/cloud_tree.h"
+#include "dishload/geometry/mesh_tree.h"
+#include "dishload/geometry/point_cloud.h"
+#include "dishload/sim/lcp.h"
+#include "dishload/sim/rigid_body.h"
+
+namespace dishload {
+
+/// How the friction (and restitution) of two surfaces combine into the pair's coefficient. Engines differ:
+/// PyBullet multiplies, MuJoCo takes the larger; benchmarks against them must use the same rule.
+enum class CombineRule { kMax, kMin, kProduct, kGeometricMean, kArithmeticMean };
+
+/// Combines two coefficients by `rule`.
+double Combine(CombineRule rule, double a, double b);
+
+struct SimConfig {
+  double time_step = 0.002;                         ///< h, s (> 0). See docs: tunnelling limit below.
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};         ///< m/s^2 in W
+  double contact_margin = 0.001;                    ///< m; speculative band added to the motion bound
+  double penetration_slop = 0.0002;                 ///< m of penetration left uncorrected (avoids jitter)
+  double erp = 0.2;                                 ///< fraction of penetration removed per step, (0, 1]
+  double max_correction_speed = 0.5;                ///< m/s cap on the split-impulse push-out
+  double restitution_threshold = 0.05;              ///< m/s; slower impacts do not bounce
+  double contact_cell = 0.01;                       ///< m; reduction grid cell in the body frame
+  int max_contacts_per_pair = 24;                   ///< after reduction (>= 1)
+  double regularization = 1e-7;                     ///< relative constraint force mixing on the diagonal
+  CombineRule friction_rule = CombineRule::kMax;    ///< how body and environment friction combine
+  CombineRule restitution_rule = CombineRule::kMax;
+  PgsConfig pgs{30, 1e-7, 1.0};                     ///< velocity solve
+  PgsConfig position_pgs{15, 1e-7, 1.0};            ///< split-impulse solve
+};
+
+/// One contact of the last step (after reduction).
+struct Contact {
+  int body_a{-1};                                  ///< the dynamic body
+  int body_b{-1};                                  ///< the other body, or -1 for the environment
+  Eigen::Vector3d p_W{Eigen::Vector3d::Zero()};    ///< contact point on body a's surface, W
+  Eigen::Vector3d n_W{Eigen::Vector3d::UnitZ()};   ///< unit normal along which the impulse pushes body a
+  double gap{0.0};                                 ///< signed separation, m (< 0: penetration)
+  double lambda_n{0.0};                            ///< normal impulse of the step, N s
+  Eigen::Vector2d lambda_t{Eigen::Vector2d::Zero()};  ///< friction impulses, N s
+};
+
+struct StepReport {
+  int contacts_found{0};     ///< raw point-mesh proximities
+  int contacts_used{0};      ///< after reduction
+  PgsReport velocity_solve;
+  PgsReport position_solve;
+  double max_penetration{0.0};  ///< m, >= 0
+};
+
+class World {
+ public:
+  /// Throws InvalidInput for a non-positive time step, NaN gravity or other nonsense (values printed).
+  explicit World(const SimConfig& config = {});
+  ~World();
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  /// The static environment as a cloud (points in W). The tree can be shared between worlds (and threads).
+  void SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const Material& material);
+  /// The static environment as a mesh (vertices in W). Its tree can be shared.
+  void SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const Material& material);
+  /// Adds a dynamic body; returns its index. Throws InvalidInput for a bad material or state.
+  int AddBody(std::shared_ptr<const RigidShape> shape, const Material& material, const BodyState& state);
+
+  /// Advances by one time step. Throws InvalidInput if the state has become non-finite.
+  StepReport Step();
+
+  int num_bodies() const;
+  const BodyState& state(int body) const;
+  void set_state(int body, const BodyState& state);
+  double mass(int body) const;
+  /// Inertia about Bcm, in W, kg m^2.
+  Eigen::Matrix3d inertia_W(int body) const;
+  /// Pose of the body's mesh frame M in W.
+  Eigen::Isometry3d X_WM(int body) const;
+  /// Translational plus rotational kinetic energy, J.
+  double kinetic_energy(int body) const;
+  double total_kinetic_energy() const;
+  /// Potential energy in gravity, relative to W's origin, J.
+  double potential_energy(int body) const;
+  double time() const;
+  const SimConfig& config() const;
+  /// Contacts of the last step.
+  const std::vector<Contact>& contacts() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dishload

@@ -1,0 +1,499 @@
+#include "dishload/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "dishload/core/error.h"
+#include "dishload/geometry/proximity.h"
+#include "sim/pgs_core.h"
+
+namespace dishload {
+
+double Combine(CombineRule rule, double a, double b) {
+  switch (rule) {
+    case CombineRule::kMax: return std::max(a, b);
+    case CombineRule::kMin: return std::min(a, b);
+    case CombineRule::kProduct: return a * b;
+    case CombineRule::kGeometricMean: return std::sqrt(a * b);
+    case CombineRule::kArithmeticMean: return 0.5 * (a + b);
+  }
+  return std::max(a, b);
+}
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+void CheckMaterial(const Material& m, bool needs_density) {
+  DISHLOAD_THROW_UNLESS(!needs_density || (std::isfinite(m.density) && m.density > 0.0),
+                        "Material: density must be positive, got " << m.density);
+  DISHLOAD_THROW_UNLESS(std::isfinite(m.friction) && m.friction >= 0.0,
+                        "Material: friction must be >= 0, got " << m.friction);
+  DISHLOAD_THROW_UNLESS(std::isfinite(m.restitution) && m.restitution >= 0.0 && m.restitution <= 1.0,
+                        "Material: restitution must be in [0, 1], got " << m.restitution);
+}
+
+void CheckState(const BodyState& s) {
+  DISHLOAD_THROW_UNLESS(s.p_WB.allFinite() && s.v_WB.allFinite() && s.w_WB.allFinite() &&
+                            s.q_WB.coeffs().allFinite() && s.q_WB.norm() > 0.5,
+                        "BodyState is not finite or its quaternion is not unit: p = "
+                            << s.p_WB.transpose() << ", q = " << s.q_WB.coeffs().transpose()
+                            << ", v = " << s.v_WB.transpose() << ", w = " << s.w_WB.transpose());
+}
+
+// Exponential map of a rotation vector, as a quaternion.
+Eigen::Quaterniond ExpQuat(const Eigen::Vector3d& phi) {
+  const double angle = phi.norm();
+  if (angle < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * phi.x(), 0.5 * phi.y(), 0.5 * phi.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, phi / angle));
+}
+
+// Reduction key: a cell of the contact point in body a's frame and one of six normal directions.
+std::uint64_t ContactKey(const Eigen::Vector3d& p_B, const Eigen::Vector3d& n_B, double cell, int other) {
+  int axis = 0;
+  n_B.cwiseAbs().maxCoeff(&axis);
+  const int bucket = 2 * axis + (n_B[axis] < 0 ? 1 : 0);
+  auto q = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / cell)) & 0xFFFFF); };
+  return (q(p_B.x()) << 44) ^ (q(p_B.y()) << 24) ^ (q(p_B.z()) << 4) ^ static_cast<std::uint64_t>(bucket) ^
+         (static_cast<std::uint64_t>(other + 1) << 60);
+}
+
+struct Candidate {
+  std::uint64_t key;
+  Eigen::Vector3d p_W;  // contact point on body a
+  Eigen::Vector3d n_W;  // impulse direction on body a
+  double gap;
+};
+
+struct Row {
+  int a{-1}, b{-1};
+  Vec6 J_a{Vec6::Zero()}, J_b{Vec6::Zero()};        // [lin; ang]
+  Vec6 MinvJ_a{Vec6::Zero()}, MinvJ_b{Vec6::Zero()};
+  double diag{1.0};
+  double target{0.0};
+  int normal{-1};    // for friction rows: index of the normal row
+  double mu{0.0};
+};
+
+struct RememberedContact {
+  std::uint64_t key{0};
+  double lambda_n{0.0};
+  Eigen::Vector3d lambda_t_W{Eigen::Vector3d::Zero()};
+};
+
+}  // namespace
+
+struct World::Impl {
+  SimConfig config;
+  double time{0.0};
+
+  struct Body {
+    std::shared_ptr<const RigidShape> shape;
+    Material material;
+    double mass{0.0}, inv_mass{0.0};
+    Eigen::Matrix3d I_B{Eigen::Matrix3d::Identity()}, I_B_inv{Eigen::Matrix3d::Identity()};
+    BodyState state;
+    Eigen::Isometry3d X_BM{Eigen::Isometry3d::Identity()};
+  };
+  std::vector<Body> bodies;
+
+  std::shared_ptr<const CloudTree> env_cloud;
+  std::shared_ptr<const MeshTree> env_mesh;
+  Material env_material;
+  bool has_env{false};
+
+  // Scratch, reused every step.
+  std::vector<PointMeshProximity> prox;
+  std::vector<Candidate> candidates;
+  std::vector<int> order, chosen;
+  std::vector<double> saved_targets;
+  std::vector<Row> rows;
+  std::vector<Contact> contacts;
+  std::vector<std::uint64_t> contact_keys;
+  std::vector<RememberedContact> previous, current;  // sorted by key
+  Eigen::VectorXd z, z_pos;
+  std::vector<Vec6> vel, pseudo;
+
+  Eigen::Matrix3d InertiaInvW(const Body& b) const {
+    const Eigen::Matrix3d R = b.state.q_WB.toRotationMatrix();
+    return R * b.I_B_inv * R.transpose();
+  }
+
+  void AddRowsForPair(int a, int b, double mu, double restitution, double h);
+  void GatherBodyContacts(int i, double h);
+  StepReport Step();
+};
+
+namespace {
+// Matrix-free contact rows over body velocities, for the shared PGS loop.
+struct VelocityRows {
+  const std::vector<Row>& rows;
+  std::vector<Vec6>& vel;
+  Eigen::VectorXd& z;
+  int size() const { return static_cast<int>(rows.size()); }
+  double Diagonal(int i) const { return rows[i].diag; }
+  double Residual(int i) const {
+    const Row& r = rows[i];
+    double w = r.J_a.dot(vel[r.a]) - r.target;
+    if (r.b >= 0) w += r.J_b.dot(vel[r.b]);
+    return w;
+  }
+  void Apply(int i, double dz) {
+    const Row& r = rows[i];
+    z[i] += dz;
+    vel[r.a] += r.MinvJ_a * dz;
+    if (r.b >= 0) vel[r.b] += r.MinvJ_b * dz;
+  }
+  void Bounds(int i, double* lo, double* hi) const {
+    const Row& r = rows[i];
+    if (r.normal >= 0) {
+      const double lim = r.mu * std::max(0.0, z[r.normal]);
+      *lo = -lim;
+      *hi = lim;
+    } else {
+      *lo = 0.0;
+      *hi = std::numeric_limits<double>::infinity();
+    }
+  }
+};
+}  // namespace
+
+void World::Impl::GatherBodyContacts(int i, double h) {
+  const Body& body = bodies[i];
+  candidates.clear();
+  const Eigen::Isometry3d X_WB = body.state.X_WB();
+  const Eigen::Isometry3d X_WM = X_WB * body.X_BM;
+  const double speed_bound = body.state.v_WB.norm() + body.state.w_WB.norm() * body.shape->bounding_radius();
+  const double margin = config.contact_margin + h * speed_bound + h * h * config.gravity.norm();
+  if (env_cloud) {
+    FindPointsNearMesh(*env_cloud, body.shape->tree(), X_WM, margin, &prox);
+    for (const PointMeshProximity& p : prox) {
+      // The environment point pushes the body at C along minus the body's outward normal.
+      const Eigen::Vector3d n_W = -p.n_W;
+      const Eigen::Vector3d p_B = X_WB.inverse() * p.p_WC;
+      const Eigen::Vector3d n_B = X_WB.linear().transpose() * n_W;
+      candidates.push_back({ContactKey(p_B, n_B, config.contact_cell, -1), p.p_WC, n_W, p.signed_distance});
+    }
+  }
+  if (env_mesh) {
+    // Body surface samples against the environment mesh: FindPointsNearMesh in the body frame B.
+    const Eigen::Isometry3d X_BW = X_WB.inverse();
+    FindPointsNearMesh(body.shape->samples_B(), *env_mesh, X_BW, margin, &prox);
+    for (const PointMeshProximity& p : prox) {
+      // p.p_WP is the body sample (in B), p.n_W the environment's outward normal (in B).
+      const Eigen::Vector3d n_W = X_WB.linear() * p.n_W;
+      candidates.push_back({ContactKey(p.p_WP, p.n_W, config.contact_cell, -1), X_WB * p.p_WP, n_W,
+                            p.signed_distance});
+    }
+  }
+}
+
+void World::Impl::AddRowsForPair(int a, int b, double mu, double restitution, double h) {
+  // Reduce: the deepest candidate per key, then at most max_contacts_per_pair of those, the deepest first.
+  // Sorting reused index buffers keeps this allocation-free once the buffers have grown.
+  order.resize(candidates.size());
+  for (int c = 0; c < static_cast<int>(candidates.size()); ++c) order[c] = c;
+  auto by_key_then_gap = [&](int x, int y) {
+    if (candidates[x].key != candidates[y].key) return candidates[x].key < candidates[y].key;
+    if (candidates[x].gap != candidates[y].gap) return candidates[x].gap < candidates[y].gap;
+    return x < y;
+  };
+  std::sort(order.begin(), order.end(), by_key_then_gap);
+  chosen.clear();
+  for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+    if (k == 0 || candidates[order[k]].key != candidates[order[k - 1]].key) chosen.push_back(order[k]);
+  }
+  auto deeper = [&](int x, int y) {
+    if (candidates[x].gap != candidates[y].gap) return candidates[x].gap < candidates[y].gap;
+    return candidates[x].key < candidates[y].key;
+  };
+  if (static_cast<int>(chosen.size()) > config.max_contacts_per_pair) {
+    std::nth_element(chosen.begin(), chosen.begin() + config.max_contacts_per_pair, chosen.end(), deeper);
+    chosen.resize(config.max_contacts_per_pair);
+    std::sort(chosen.begin(), chosen.end(), [&](int x, int y) { return candidates[x].key < candidates[y].key; });
+  }
+
+  const Body& A = bodies[a];
+  const Eigen::Matrix3d Ia_inv = InertiaInvW(A);
+  for (int c : chosen) {
+    const Candidate& cand = candidates[c];
+    const Eigen::Vector3d r_a = cand.p_W - A.state.p_WB;
+    const Eigen::Vector3d n = cand.n_W;
+    const Eigen::Vector3d t1 = n.unitOrthogonal();
+    const Eigen::Vector3d t2 = n.cross(t1);
+    const Eigen::Vector3d dirs[3] = {n, t1, t2};
+    const int normal_row = static_cast<int>(rows.size());
+    // Approach speed before this step's forces (negative when closing).
+    const double vn_before = n.dot(A.state.v_WB + A.state.w_WB.cross(r_a));
+    for (int k = 0; k < 3; ++k) {
+      Row row;
+      row.a = a;
+      row.b = b;
+      row.J_a.head<3>() = dirs[k];
+      row.J_a.tail<3>() = r_a.cross(dirs[k]);
+      row.MinvJ_a.head<3>() = A.inv_mass * dirs[k];
+      row.MinvJ_a.tail<3>() = Ia_inv * row.J_a.tail<3>();
+      double diag = row.J_a.dot(row.MinvJ_a);
+      row.diag = diag * (1.0 + config.regularization);
+      if (k == 0) {
+        if (cand.gap > 0.0) {
+          row.target = -cand.gap / h;  // speculative: may close the gap this step, no further
+        } else {
+          row.target = 0.0;
+        }
+        if (-vn_before > config.restitution_threshold && restitution > 0.0 && cand.gap < -vn_before * h) {
+          row.target = std::max(row.target, restitution * -vn_before);
+        }
+      } else {
+        row.normal = normal_row;
+        row.mu = mu;
+      }
+      rows.push_back(row);
+    }
+    // Warm start from the same cell last step.
+    double zn = 0.0;
+    Eigen::Vector3d zt = Eigen::Vector3d::Zero();
+    const auto it = std::lower_bound(previous.begin(), previous.end(), cand.key,
+                                     [](const RememberedContact& m, std::uint64_t key) { return m.key < key; });
+    if (it != previous.end() && it->key == cand.key) {
+      zn = it->lambda_n;
+      zt = it->lambda_t_W;
+    }
+    z[normal_row] = zn;
+    z[normal_row + 1] = t1.dot(zt);
+    z[normal_row + 2] = t2.dot(zt);
+    Contact contact;
+    contact.body_a = a;
+    contact.body_b = b;
+    contact.p_W = cand.p_W;
+    contact.n_W = n;
+    contact.gap = cand.gap;
+    contacts.push_back(contact);
+    contact_keys.push_back(cand.key);
+  }
+}
+
+StepReport World::Impl::Step() {
+  const double h = config.time_step;
+  StepReport report;
+  const int nb = static_cast<int>(bodies.size());
+  vel.resize(nb);
+  pseudo.resize(nb);
+  rows.clear();
+  contacts.clear();
+  contact_keys.clear();
+
+  // Free velocities.
+  for (int i = 0; i < nb; ++i) {
+    const Body& b = bodies[i];
+    const Eigen::Matrix3d R = b.state.q_WB.toRotationMatrix();
+    const Eigen::Matrix3d I_W = R * b.I_B * R.transpose();
+    const Eigen::Vector3d w = b.state.w_WB;
+    const Eigen::Vector3d gyro = -w.cross(I_W * w);
+    vel[i].head<3>() = b.state.v_WB + h * config.gravity;
+    vel[i].tail<3>() = w + h * (R * b.I_B_inv * R.transpose()) * gyro;
+    pseudo[i].setZero();
+  }
+
+  // Contacts and rows. z is sized generously first so AddRowsForPair can write warm starts into it.
+  int total_candidates = 0;
+  double max_pen = 0.0;
+  for (int i = 0; i < nb; ++i) {
+    GatherBodyContacts(i, h);
+    total_candidates += static_cast<int>(candidates.size());
+    for (const Candidate& c : candidates) max_pen = std::max(max_pen, -c.gap);
+    if (candidates.empty()) continue;
+    const Eigen::Index needed = static_cast<Eigen::Index>(rows.size()) + 3 * config.max_contacts_per_pair;
+    if (z.size() < needed) z.conservativeResize(needed);
+    const double mu = Combine(config.friction_rule, bodies[i].material.friction, env_material.friction);
+    const double e = Combine(config.restitution_rule, bodies[i].material.restitution, env_material.restitution);
+    AddRowsForPair(i, -1, mu, e, h);
+  }
+  const int nrows = static_cast<int>(rows.size());
+  report.contacts_found = total_candidates;
+  report.contacts_used = static_cast<int>(contacts.size());
+  report.max_penetration = max_pen;
+
+  if (nrows > 0) {
+    // Warm start: apply the remembered impulses to the velocities first.
+    VelocityRows vr{rows, vel, z};
+    for (int r = 0; r < nrows; ++r) {
+      const double zr = z[r];
+      if (zr != 0.0) {
+        z[r] = 0.0;
+        vr.Apply(r, zr);
+      }
+    }
+    report.velocity_solve = internal::RunPgs(vr, config.pgs, z.data());
+
+    // Split impulses: normal rows of penetrating contacts only, on pseudo-velocities starting at zero.
+    bool any_penetration = false;
+    for (const Contact& c : contacts) any_penetration |= c.gap < -config.penetration_slop;
+    if (any_penetration) {
+      z_pos.setZero(nrows);
+      std::vector<Row>& prow = rows;  // same geometry, split-impulse targets, no friction
+      saved_targets.resize(nrows);
+      for (int r = 0; r < nrows; ++r) saved_targets[r] = prow[r].target;
+      for (int c = 0; c < static_cast<int>(contacts.size()); ++c) {
+        const double depth = -contacts[c].gap - config.penetration_slop;
+        prow[3 * c].target = depth > 0 ? std::min(config.erp * depth / h, config.max_correction_speed) : 0.0;
+        prow[3 * c + 1].mu = prow[3 * c + 2].mu = 0.0;  // frictionless push-out
+      }
+      for (int i = 0; i < nb; ++i) pseudo[i].setZero();
+      VelocityRows pr{prow, pseudo, z_pos};
+      report.position_solve = internal::RunPgs(pr, config.position_pgs, z_pos.data());
+      for (int r = 0; r < nrows; ++r) prow[r].target = saved_targets[r];
+    }
+  }
+
+  // Remember impulses by cell for next step's warm start, and report them.
+  current.clear();
+  for (int c = 0; c < static_cast<int>(contacts.size()); ++c) {
+    const Eigen::Vector3d n = contacts[c].n_W;
+    const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    contacts[c].lambda_n = z[3 * c];
+    contacts[c].lambda_t = {z[3 * c + 1], z[3 * c + 2]};
+    current.push_back({contact_keys[c], z[3 * c], z[3 * c + 1] * t1 + z[3 * c + 2] * t2});
+  }
+  std::sort(current.begin(), current.end(),
+            [](const RememberedContact& x, const RememberedContact& y) { return x.key < y.key; });
+  std::swap(previous, current);
+
+  // Integrate.
+  for (int i = 0; i < nb; ++i) {
+    BodyState& s = bodies[i].state;
+    s.v_WB = vel[i].head<3>();
+    s.w_WB = vel[i].tail<3>();
+    s.p_WB += h * (s.v_WB + pseudo[i].head<3>());
+    s.q_WB = (ExpQuat(h * (s.w_WB + pseudo[i].tail<3>())) * s.q_WB).normalized();
+    DISHLOAD_THROW_UNLESS(s.p_WB.allFinite() && s.v_WB.allFinite() && s.w_WB.allFinite() &&
+                              s.q_WB.coeffs().allFinite(),
+                          "World::Step: body " << i << " state became non-finite at t = " << time);
+  }
+  time += h;
+  return report;
+}
+
+Eigen::Isometry3d BodyState::X_WB() const {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q_WB.toRotationMatrix();
+  X.translation() = p_WB;
+  return X;
+}
+
+BodyState BodyState::FromMeshPose(const Eigen::Isometry3d& X_WM, const Eigen::Vector3d& p_MBcm) {
+  BodyState s;
+  s.q_WB = Eigen::Quaterniond(X_WM.linear()).normalized();
+  s.p_WB = X_WM * p_MBcm;
+  return s;
+}
+
+World::World(const SimConfig& config) : impl_(std::make_unique<Impl>()) {
+  const SimConfig& c = config;
+  DISHLOAD_THROW_UNLESS(std::isfinite(c.time_step) && c.time_step > 0.0 && c.time_step <= 0.1,
+                        "SimConfig: time_step must be in (0, 0.1] s, got " << c.time_step);
+  DISHLOAD_THROW_UNLESS(c.gravity.allFinite(), "SimConfig: gravity is not finite: " << c.gravity.transpose());
+  DISHLOAD_THROW_UNLESS(std::isfinite(c.contact_margin) && c.contact_margin >= 0.0,
+                        "SimConfig: contact_margin must be >= 0, got " << c.contact_margin);
+  DISHLOAD_THROW_UNLESS(c.erp > 0.0 && c.erp <= 1.0, "SimConfig: erp must be in (0, 1], got " << c.erp);
+  DISHLOAD_THROW_UNLESS(c.contact_cell > 0.0, "SimConfig: contact_cell must be positive, got " << c.contact_cell);
+  DISHLOAD_THROW_UNLESS(c.max_contacts_per_pair >= 1,
+                        "SimConfig: max_contacts_per_pair must be >= 1, got " << c.max_contacts_per_pair);
+  DISHLOAD_THROW_UNLESS(c.pgs.max_iterations >= 1 && c.position_pgs.max_iterations >= 1,
+                        "SimConfig: PGS iterations must be >= 1");
+  DISHLOAD_THROW_UNLESS(c.penetration_slop >= 0.0 && c.max_correction_speed > 0.0 && c.regularization >= 0.0,
+                        "SimConfig: slop " << c.penetration_slop << ", max_correction_speed "
+                                           << c.max_correction_speed << ", regularization " << c.regularization);
+  impl_->config = config;
+}
+
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+void World::SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const Material& material) {
+  DISHLOAD_THROW_UNLESS(cloud_W != nullptr, "World::SetEnvironment: null cloud tree");
+  CheckMaterial(material, false);
+  impl_->env_cloud = std::move(cloud_W);
+  impl_->env_mesh.reset();
+  impl_->env_material = material;
+}
+
+void World::SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const Material& material) {
+  DISHLOAD_THROW_UNLESS(mesh_W != nullptr, "World::SetEnvironment: null mesh tree");
+  CheckMaterial(material, false);
+  impl_->env_mesh = std::move(mesh_W);
+  impl_->env_cloud.reset();
+  impl_->env_material = material;
+}
+
+int World::AddBody(std::shared_ptr<const RigidShape> shape, const Material& material, const BodyState& state) {
+  DISHLOAD_THROW_UNLESS(shape != nullptr, "World::AddBody: null shape");
+  CheckMaterial(material, true);
+  CheckState(state);
+  Impl::Body b;
+  b.shape = std::move(shape);
+  b.material = material;
+  const MassProperties& u = b.shape->unit_mass_properties();
+  b.mass = material.density * u.mass;
+  b.inv_mass = 1.0 / b.mass;
+  b.I_B = material.density * u.I_Cm_M;
+  b.I_B_inv = b.I_B.inverse();
+  DISHLOAD_THROW_UNLESS(b.I_B_inv.allFinite(), "World::AddBody: the inertia tensor is singular: " << b.I_B);
+  b.state = state;
+  b.state.q_WB.normalize();
+  b.X_BM = Eigen::Isometry3d::Identity();
+  b.X_BM.translation() = -b.shape->p_MBcm();
+  impl_->bodies.push_back(std::move(b));
+  return static_cast<int>(impl_->bodies.size()) - 1;
+}
+
+StepReport World::Step() { return impl_->Step(); }
+
+int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
+
+const BodyState& World::state(int body) const { return impl_->bodies.at(body).state; }
+
+void World::set_state(int body, const BodyState& state) {
+  CheckState(state);
+  impl_->bodies.at(body).state = state;
+  impl_->bodies.at(body).state.q_WB.normalize();
+}
+
+double World::mass(int body) const { return impl_->bodies.at(body).mass; }
+
+Eigen::Matrix3d World::inertia_W(int body) const {
+  const auto& b = impl_->bodies.at(body);
+  const Eigen::Matrix3d R = b.state.q_WB.toRotationMatrix();
+  return R * b.I_B * R.transpose();
+}
+
+Eigen::Isometry3d World::X_WM(int body) const {
+  const auto& b = impl_->bodies.at(body);
+  return b.state.X_WB() * b.X_BM;
+}
+
+double World::kinetic_energy(int body) const {
+  const auto& b = impl_->bodies.at(body);
+  const Eigen::Vector3d w = b.state.w_WB;
+  return 0.5 * b.mass * b.state.v_WB.squaredNorm() + 0.5 * w.dot(inertia_W(body) * w);
+}
+
+double World::total_kinetic_energy() const {
+  double e = 0.0;
+  for (int i = 0; i < num_bodies(); ++i) e += kinetic_energy(i);
+  return e;
+}
+
+double World::potential_energy(int body) const {
+  const auto& b = impl_->bodies.at(body);
+  return -b.mass * impl_->config.gravity.dot(b.state.p_WB);
+}
+
+double World::time() const { return impl_->time; }
+const SimConfig& World::config() const { return impl_->config; }
+const std::vector<Contact>& World::contacts() const { return impl_->contacts; }
+
+}  // namespace dishload

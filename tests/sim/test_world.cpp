@@ -1,0 +1,190 @@
+// Physical correctness of the world: analytic free fall, resting contact, Coulomb's incline threshold and
+// sliding acceleration, tipping at the critical angle, energy that never grows, restitution.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "common/test_util.h"
+#include "dishload/core/error.h"
+#include "dishload/geometry/primitives.h"
+#include "dishload/sim/world.h"
+#include "sim/sim_test_util.h"
+
+using namespace dishload;
+
+namespace {
+constexpr double kG = 9.81;
+
+BodyState At(const Eigen::Vector3d& p, const Eigen::Quaterniond& q = Eigen::Quaterniond::Identity()) {
+  BodyState s;
+  s.p_WB = p;
+  s.q_WB = q;
+  return s;
+}
+
+// Rotation angle between two orientations, rad.
+double AngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.angularDistance(b); }
+}  // namespace
+
+TEST_CASE("world: free fall matches h = g t^2 / 2 within one step", "[sim][world]") {
+  SimConfig config;
+  config.time_step = 0.002;
+  World world(config);
+  const auto ball = RigidShape::Create(MakeSphere(0.02, 16, 8));
+  const int b = world.AddBody(ball, {}, At({0, 0, 1.0}));
+  const int steps = 250;
+  for (int i = 0; i < steps; ++i) world.Step();
+  const double t = world.time();
+  CHECK(t == Approx(steps * config.time_step));
+  const double fallen = 1.0 - world.state(b).p_WB.z();
+  // Semi-implicit Euler falls g h^2 n (n + 1) / 2: ahead of g t^2 / 2 by g h t / 2, within one step's travel.
+  CHECK(std::abs(fallen - 0.5 * kG * t * t) <= kG * t * config.time_step);
+  CHECK(world.state(b).v_WB.z() == Approx(-kG * t).epsilon(1e-12));
+  CHECK(world.state(b).p_WB.head<2>().norm() == 0.0);
+}
+
+TEST_CASE("world: a box resting on a plane cloud stays put", "[sim][world]") {
+  World world;
+  world.SetEnvironment(test::PlaneTree(), {2400, 0.5, 0.0});
+  const auto box = RigidShape::Create(MakeBox({0.10, 0.06, 0.04}));
+  // Released 1 mm above the plane: settles, then must not drift.
+  const int b = world.AddBody(box, {2400, 0.5, 0.0}, At({0.01, -0.02, 0.021}));
+  while (world.time() < 0.3) world.Step();
+  const BodyState settled = world.state(b);
+  double max_penetration = 0.0;
+  while (world.time() < 2.3) max_penetration = std::max(max_penetration, world.Step().max_penetration);
+  const BodyState end = world.state(b);
+  CHECK((end.p_WB - settled.p_WB).norm() < 1e-3);
+  CHECK(AngleBetween(end.q_WB, settled.q_WB) < 0.5 * M_PI / 180.0);
+  CHECK(std::abs(end.p_WB.z() - 0.02) < 1e-3);  // resting on its face, within a millimetre
+  CHECK(max_penetration < 1e-3);
+}
+
+TEST_CASE("world: a block on an incline sticks below and slides above tan(theta) = mu", "[sim][world]") {
+  // The incline is modelled by tilting gravity by theta about the y axis over a horizontal plane.
+  const double mu = 0.4;
+  const auto block = RigidShape::Create(MakeBox({0.08, 0.08, 0.03}));
+  const double critical = std::atan(mu);
+  for (double theta : {critical - 3.0 * M_PI / 180.0, critical + 3.0 * M_PI / 180.0, critical + 12.0 * M_PI / 180.0}) {
+    CAPTURE(theta * 180.0 / M_PI);
+    SimConfig config;
+    config.gravity = kG * Eigen::Vector3d(std::sin(theta), 0.0, -std::cos(theta));
+    World world(config);
+    world.SetEnvironment(test::PlaneTree(2.0, 0.005), {2400, mu, 0.0});
+    const int b = world.AddBody(block, {2400, mu, 0.0}, At({-0.5, 0.0, 0.0151}));
+    while (world.time() < 0.1) world.Step();  // settle onto the plane
+    const double x0 = world.state(b).p_WB.x(), v0 = world.state(b).v_WB.x(), t0 = world.time();
+    while (world.time() < t0 + 0.5) world.Step();
+    const double dt = world.time() - t0;
+    const double dx = world.state(b).p_WB.x() - x0;
+    if (std::tan(theta) < mu) {
+      CHECK(std::abs(dx) < 1e-3);
+    } else {
+      const double expected_a = kG * (std::sin(theta) - mu * std::cos(theta));
+      const double a = 2.0 * (dx - v0 * dt) / (dt * dt);
+      CHECK(a == Approx(expected_a).epsilon(0.05));
+    }
+  }
+}
+
+TEST_CASE("world: a tall block stands below its critical tilt and tips over above it", "[sim][world]") {
+  const double w = 0.04, H = 0.16;
+  const double critical = std::atan(w / H);  // centre of mass straight above the pivot edge
+  const auto tall = RigidShape::Create(MakeBox({w, w, H}));
+  for (double delta : {-3.0, 3.0}) {
+    const double tilt = critical + delta * M_PI / 180.0;
+    CAPTURE(tilt * 180.0 / M_PI);
+    World world;
+    world.SetEnvironment(test::PlaneTree(1.0, 0.004), {2400, 0.8, 0.0});
+    // Rotate about y through the bottom edge at x = +w/2 so that edge rests on the plane.
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
+    const Eigen::Vector3d edge_B(w / 2, 0.0, -H / 2);
+    const Eigen::Vector3d p = Eigen::Vector3d(0, 0, 0.0005) - q * edge_B;
+    const int b = world.AddBody(tall, {2400, 0.8, 0.0}, At(p, q));
+    while (world.time() < 1.5) world.Step();
+    const Eigen::Vector3d axis = world.state(b).q_WB * Eigen::Vector3d::UnitZ();
+    const double final_tilt = std::acos(std::clamp(axis.z(), -1.0, 1.0));
+    if (delta < 0) {
+      CHECK(final_tilt < 2.0 * M_PI / 180.0);  // fell back onto its base
+    } else {
+      CHECK(final_tilt > 60.0 * M_PI / 180.0);  // tipped over
+    }
+  }
+}
+
+TEST_CASE("world: mechanical energy never grows without restitution", "[sim][world]") {
+  Pcg32 rng(test::TestSeed());
+  const int drops = test::TestCount(6);
+  const auto box = RigidShape::Create(MakeBox({0.08, 0.05, 0.03}));
+  int violations = 0;
+  for (int d = 0; d < drops; ++d) {
+    World world;
+    world.SetEnvironment(test::PlaneTree(1.0, 0.004), {2400, rng.Uniform(0.1, 0.8), 0.0});
+    BodyState s = At({rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(0.06, 0.12)}, rng.Rotation());
+    s.w_WB = rng.UnitVector() * rng.Uniform(0.0, 5.0);
+    const int b = world.AddBody(box, {2400, 0.5, 0.0}, s);
+    double previous = world.kinetic_energy(b) + world.potential_energy(b);
+    const double scale = world.mass(b) * kG * 0.12;
+    while (world.time() < 1.0) {
+      world.Step();
+      const double e = world.kinetic_energy(b) + world.potential_energy(b);
+      if (e > previous + 1e-6 * scale) {
+        ++violations;
+        UNSCOPED_INFO("drop " << d << " t = " << world.time() << " energy rose by " << e - previous << " J");
+      }
+      previous = e;
+    }
+  }
+  CHECK(violations == 0);
+}
+
+TEST_CASE("world: a ball with restitution e rebounds to e^2 h", "[sim][world]") {
+  for (double e : {0.5, 0.8}) {
+    CAPTURE(e);
+    SimConfig config;
+    config.time_step = 0.001;
+    World world(config);
+    world.SetEnvironment(test::PlaneTree(0.4, 0.002), {2400, 0.3, e});
+    const double r = 0.02, drop = 0.20;
+    const auto ball = RigidShape::Create(MakeSphere(r, 48, 24));
+    const int b = world.AddBody(ball, {2400, 0.3, e}, At({0, 0, r + drop}));
+    bool bounced = false;
+    double apex = 0.0;
+    while (world.time() < 1.0) {
+      world.Step();
+      const BodyState& s = world.state(b);
+      if (!bounced && s.v_WB.z() > 0.0) bounced = true;
+      if (bounced) apex = std::max(apex, s.p_WB.z() - r);
+      if (bounced && s.v_WB.z() < 0.0) break;
+    }
+    REQUIRE(bounced);
+    CHECK(apex == Approx(e * e * drop).epsilon(0.05));
+  }
+}
+
+TEST_CASE("world: bad configuration and inputs throw InvalidInput", "[sim][world]") {
+  SimConfig bad;
+  bad.time_step = 0.0;
+  CHECK_THROWS_AS(World(bad), InvalidInput);
+  bad.time_step = -1e-3;
+  CHECK_THROWS_AS(World(bad), InvalidInput);
+  bad = SimConfig{};
+  bad.gravity.x() = std::nan("");
+  CHECK_THROWS_AS(World(bad), InvalidInput);
+  World world;
+  const auto box = RigidShape::Create(MakeBox({0.1, 0.1, 0.1}));
+  CHECK_THROWS_AS(world.AddBody(box, {0.0, 0.5, 0.0}, At({0, 0, 0})), InvalidInput);
+  CHECK_THROWS_AS(world.AddBody(box, {-5.0, 0.5, 0.0}, At({0, 0, 0})), InvalidInput);
+  CHECK_THROWS_AS(world.AddBody(box, {2400, -0.5, 0.0}, At({0, 0, 0})), InvalidInput);
+  CHECK_THROWS_AS(world.AddBody(box, {2400, 0.5, 1.5}, At({0, 0, 0})), InvalidInput);
+  CHECK_THROWS_AS(world.AddBody(box, {}, At({std::nan(""), 0, 0})), InvalidInput);
+  CHECK_THROWS_AS(world.AddBody(nullptr, {}, At({0, 0, 0})), InvalidInput);
+  CHECK_THROWS_AS(world.SetEnvironment(std::shared_ptr<const CloudTree>(), Material{}), InvalidInput);
+  // A flat (zero-volume) mesh cannot be a rigid body.
+  TriangleMesh flat;
+  flat.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  flat.triangles = {{0, 1, 2}, {0, 2, 1}};
+  CHECK_THROWS_AS(RigidShape::Create(flat), InvalidInput);
+  // An empty environment cloud is refused when its tree is built.
+  CHECK_THROWS_AS(CloudTree::Build(PointCloud{}), InvalidInput);
+}
