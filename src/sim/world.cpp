@@ -108,6 +108,7 @@ struct World::Impl {
   std::vector<PointMeshProximity> prox;
   std::vector<Candidate> candidates;
   std::vector<int> order, chosen;
+  std::vector<double> far;
   std::vector<double> saved_targets;
   std::vector<Row> rows;
   std::vector<Contact> contacts;
@@ -169,12 +170,25 @@ void World::Impl::GatherBodyContacts(int i, double h) {
   const double margin = config.contact_margin + h * speed_bound + h * h * config.gravity.norm();
   if (env_cloud) {
     FindPointsNearMesh(*env_cloud, body.shape->tree(), X_WM, margin, &prox);
+    const PointCloud& cloud = env_cloud->cloud();
+    const bool normals = cloud.has_normals();
     for (const PointMeshProximity& p : prox) {
-      // The environment point pushes the body at C along minus the body's outward normal.
-      const Eigen::Vector3d n_W = -p.n_W;
-      const Eigen::Vector3d p_B = X_WB.inverse() * p.p_WC;
+      // The environment point P pushes the body along minus the body's outward normal at C ...
+      Eigen::Vector3d n_W = -p.n_W;
+      Eigen::Vector3d p_W = p.p_WC;
+      if (normals) {
+        // ... or, when the cloud has normals, along the environment's own normal at P, applied at P. Near
+        // the body's edges the body normal turns sideways, and flat ground sliding under a body's edge would
+        // act like a row of little walls; the ground's normal does not. A normal that faces the wrong way
+        // (an unoriented scan) is flipped; one nearly tangent to the body's surface is kept as it is.
+        Eigen::Vector3d n_env = cloud.normals[p.point];
+        if (n_env.dot(n_W) < -0.3) n_env = -n_env;
+        n_W = n_env;
+        p_W = p.p_WP;
+      }
+      const Eigen::Vector3d p_B = X_WB.inverse() * p_W;
       const Eigen::Vector3d n_B = X_WB.linear().transpose() * n_W;
-      candidates.push_back({ContactKey(p_B, n_B, config.contact_cell, -1), p.p_WC, n_W, p.signed_distance});
+      candidates.push_back({ContactKey(p_B, n_B, config.contact_cell, -1), p_W, n_W, p.signed_distance});
     }
   }
   if (env_mesh) {
@@ -205,12 +219,27 @@ void World::Impl::AddRowsForPair(int a, int b, double mu, double restitution, do
   for (int k = 0; k < static_cast<int>(order.size()); ++k) {
     if (k == 0 || candidates[order[k]].key != candidates[order[k - 1]].key) chosen.push_back(order[k]);
   }
-  auto deeper = [&](int x, int y) {
-    if (candidates[x].gap != candidates[y].gap) return candidates[x].gap < candidates[y].gap;
-    return candidates[x].key < candidates[y].key;
-  };
   if (static_cast<int>(chosen.size()) > config.max_contacts_per_pair) {
-    std::nth_element(chosen.begin(), chosen.begin() + config.max_contacts_per_pair, chosen.end(), deeper);
+    // Farthest-point sampling in the body's frame, from the deepest contact: the kept contacts span the
+    // contact patch, so the support polygon (and the torques it can resist) survives the reduction.
+    int first = 0;
+    for (int k = 1; k < static_cast<int>(chosen.size()); ++k) {
+      const Candidate& x = candidates[chosen[k]];
+      const Candidate& y = candidates[chosen[first]];
+      if (x.gap < y.gap || (x.gap == y.gap && x.key < y.key)) first = k;
+    }
+    std::swap(chosen[0], chosen[first]);
+    far.assign(chosen.size(), std::numeric_limits<double>::infinity());
+    for (int kept = 1; kept < config.max_contacts_per_pair; ++kept) {
+      const Eigen::Vector3d& last = candidates[chosen[kept - 1]].p_W;
+      int best = kept;
+      for (int k = kept; k < static_cast<int>(chosen.size()); ++k) {
+        far[k] = std::min(far[k], (candidates[chosen[k]].p_W - last).squaredNorm());
+        if (far[k] > far[best]) best = k;
+      }
+      std::swap(chosen[kept], chosen[best]);
+      std::swap(far[kept], far[best]);
+    }
     chosen.resize(config.max_contacts_per_pair);
     std::sort(chosen.begin(), chosen.end(), [&](int x, int y) { return candidates[x].key < candidates[y].key; });
   }

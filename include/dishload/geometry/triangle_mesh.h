@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross(), used with these types everywhere: keep its definition visible
 
 namespace dishload {
 
