@@ -26,13 +26,13 @@ namespace {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-void CheckMaterial(const Material& m, bool needs_density) {
+void CheckMaterial(const PhysicalMaterial& m, bool needs_density) {
   DISHLOAD_THROW_UNLESS(!needs_density || (std::isfinite(m.density) && m.density > 0.0),
-                        "Material: density must be positive, got " << m.density);
+                        "PhysicalMaterial: density must be positive, got " << m.density);
   DISHLOAD_THROW_UNLESS(std::isfinite(m.friction) && m.friction >= 0.0,
-                        "Material: friction must be >= 0, got " << m.friction);
+                        "PhysicalMaterial: friction must be >= 0, got " << m.friction);
   DISHLOAD_THROW_UNLESS(std::isfinite(m.restitution) && m.restitution >= 0.0 && m.restitution <= 1.0,
-                        "Material: restitution must be in [0, 1], got " << m.restitution);
+                        "PhysicalMaterial: restitution must be in [0, 1], got " << m.restitution);
 }
 
 void CheckState(const BodyState& s) {
@@ -91,7 +91,7 @@ struct World::Impl {
 
   struct Body {
     std::shared_ptr<const RigidShape> shape;
-    Material material;
+    PhysicalMaterial material;
     double mass{0.0}, inv_mass{0.0};
     Eigen::Matrix3d I_B{Eigen::Matrix3d::Identity()}, I_B_inv{Eigen::Matrix3d::Identity()};
     BodyState state;
@@ -101,7 +101,7 @@ struct World::Impl {
 
   std::shared_ptr<const CloudTree> env_cloud;
   std::shared_ptr<const MeshTree> env_mesh;
-  Material env_material;
+  PhysicalMaterial env_material;
   bool has_env{false};
 
   // Scratch, reused every step.
@@ -442,7 +442,7 @@ World::~World() = default;
 World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
-void World::SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const Material& material) {
+void World::SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const PhysicalMaterial& material) {
   DISHLOAD_THROW_UNLESS(cloud_W != nullptr, "World::SetEnvironment: null cloud tree");
   CheckMaterial(material, false);
   impl_->env_cloud = std::move(cloud_W);
@@ -450,7 +450,7 @@ void World::SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const Mater
   impl_->env_material = material;
 }
 
-void World::SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const Material& material) {
+void World::SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const PhysicalMaterial& material) {
   DISHLOAD_THROW_UNLESS(mesh_W != nullptr, "World::SetEnvironment: null mesh tree");
   CheckMaterial(material, false);
   impl_->env_mesh = std::move(mesh_W);
@@ -458,7 +458,7 @@ void World::SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const Materia
   impl_->env_material = material;
 }
 
-int World::AddBody(std::shared_ptr<const RigidShape> shape, const Material& material, const BodyState& state) {
+int World::AddBody(std::shared_ptr<const RigidShape> shape, const PhysicalMaterial& material, const BodyState& state) {
   DISHLOAD_THROW_UNLESS(shape != nullptr, "World::AddBody: null shape");
   CheckMaterial(material, true);
   CheckState(state);

@@ -179,7 +179,7 @@ TEST_CASE("world: bad configuration and inputs throw InvalidInput", "[sim][world
   CHECK_THROWS_AS(world.AddBody(box, {2400, 0.5, 1.5}, At({0, 0, 0})), InvalidInput);
   CHECK_THROWS_AS(world.AddBody(box, {}, At({std::nan(""), 0, 0})), InvalidInput);
   CHECK_THROWS_AS(world.AddBody(nullptr, {}, At({0, 0, 0})), InvalidInput);
-  CHECK_THROWS_AS(world.SetEnvironment(std::shared_ptr<const CloudTree>(), Material{}), InvalidInput);
+  CHECK_THROWS_AS(world.SetEnvironment(std::shared_ptr<const CloudTree>(), PhysicalMaterial{}), InvalidInput);
   // A flat (zero-volume) mesh cannot be a rigid body.
   TriangleMesh flat;
   flat.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};

@@ -69,17 +69,17 @@ struct PlacementResult {
 /// The object to place: shape (shared), material.
 struct PlacementObject {
   std::shared_ptr<const RigidShape> shape;
-  Material material;
+  PhysicalMaterial material;
 };
 
 /// Validates placements against one container. Thread-safe: each call runs its own World.
 class PlacementValidator {
  public:
   /// @param container_W  hierarchy over the container's cloud, world frame (shared, immutable).
-  PlacementValidator(std::shared_ptr<const CloudTree> container_W, const Material& container_material,
+  PlacementValidator(std::shared_ptr<const CloudTree> container_W, const PhysicalMaterial& container_material,
                      const SimConfig& sim = {}, const ValidatorConfig& config = {});
   /// The same against a container mesh (vertices in W).
-  PlacementValidator(std::shared_ptr<const MeshTree> container_W, const Material& container_material,
+  PlacementValidator(std::shared_ptr<const MeshTree> container_W, const PhysicalMaterial& container_material,
                      const SimConfig& sim = {}, const ValidatorConfig& config = {});
 
   /// The start pose S0 for a placing point p_WX and orientation R_WM (see the file comment).
@@ -100,7 +100,7 @@ class PlacementValidator {
  private:
   std::shared_ptr<const CloudTree> cloud_;
   std::shared_ptr<const MeshTree> mesh_;
-  Material material_;
+  PhysicalMaterial material_;
   SimConfig sim_;
   ValidatorConfig config_;
 };

@@ -51,7 +51,7 @@ class RigidShape {
 };
 
 /// Surface properties of a body or of the environment.
-struct Material {
+struct PhysicalMaterial {
   double density = 2400.0;   ///< kg/m^3 (> 0); porcelain ~2400, glass ~2500. Ignored for the environment.
   double friction = 0.4;     ///< Coulomb coefficient (>= 0)
   double restitution = 0.0;  ///< coefficient of restitution in [0, 1]

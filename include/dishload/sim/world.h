@@ -89,11 +89,11 @@ class World {
   World& operator=(World&&) noexcept;
 
   /// The static environment as a cloud (points in W). The tree can be shared between worlds (and threads).
-  void SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const Material& material);
+  void SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const PhysicalMaterial& material);
   /// The static environment as a mesh (vertices in W). Its tree can be shared.
-  void SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const Material& material);
+  void SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const PhysicalMaterial& material);
   /// Adds a dynamic body; returns its index. Throws InvalidInput for a bad material or state.
-  int AddBody(std::shared_ptr<const RigidShape> shape, const Material& material, const BodyState& state);
+  int AddBody(std::shared_ptr<const RigidShape> shape, const PhysicalMaterial& material, const BodyState& state);
 
   /// Advances by one time step. Throws InvalidInput if the state has become non-finite.
   StepReport Step();
