@@ -70,8 +70,10 @@ LevelSetField LoadOrBuildLevelSet(const TriangleMesh& mesh, const LevelSetConfig
     if (loaded_from_cache != nullptr) *loaded_from_cache = true;
     return std::move(*cached);
   }
-  const MeshTree tree = MeshTree::Build(mesh);
-  return LoadOrBuildLevelSet(tree, config, cache_path, loaded_from_cache);
+  LevelSetField field = BuildLevelSet(MeshTree::Build(mesh), config);
+  SaveCache(field, cache_path);
+  if (loaded_from_cache != nullptr) *loaded_from_cache = false;
+  return field;
 }
 
 }  // namespace dishload

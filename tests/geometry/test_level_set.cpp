@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <omp.h>
@@ -20,8 +21,11 @@
 
 #include "common/test_util.h"
 #include "dishload/core/error.h"
+#include "dishload/core/log.h"
 #include "dishload/core/random.h"
 #include "dishload/geometry/level_set.h"
+#include "dishload/geometry/mesh_tree.h"
+#include "dishload/geometry/primitives.h"
 
 using dishload::LevelSetConfig;
 using dishload::LevelSetField;
@@ -556,4 +560,211 @@ TEST_CASE("level_set: nonsense input is InvalidInput", "[geometry][level_set]") 
   std::vector<float> with_inf(8, 0.0f);
   with_inf[3] = INFINITY;
   CHECK_THROWS_AS(LevelSetField(Vector3d::Zero(), 0.1, Eigen::Vector3i(2, 2, 2), with_inf), dishload::InvalidInput);
+}
+
+// -----------------------------------------------------------------------------------------------------
+// Fields of meshes (MeshTree::SignedDistance) and the cache.
+
+namespace {
+
+// Signed distance of the axis-aligned box of half extents b centred at the origin (exact).
+double BoxSdf(const Vector3d& p, const Vector3d& b) {
+  const Vector3d q = p.cwiseAbs() - b;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+
+// Which affine piece of the box distance p lies in: outside with one positive component (+1 + axis),
+// inside with the largest component on `axis` (-1 - axis), or 0 near an edge or corner (not affine).
+int BoxPiece(const Vector3d& p, const Vector3d& b) {
+  const Vector3d q = p.cwiseAbs() - b;
+  Eigen::Index axis = 0;
+  const double m = q.maxCoeff(&axis);
+  const int sign_axis = static_cast<int>(axis) * 2 + (p[axis] > 0.0 ? 1 : 0);
+  if (m <= 0.0) return -1 - sign_axis;
+  if ((q.array() > 0.0).count() == 1) return 1 + sign_axis;
+  return 0;
+}
+
+}  // namespace
+
+TEST_CASE("level_set: field of a MeshTree sphere matches the analytic distance", "[geometry][level_set]") {
+  const double radius = 0.05;
+  const int slices = 64, stacks = 32;
+  const dishload::MeshTree tree = dishload::MeshTree::Build(dishload::MakeSphere(radius, slices, stacks));
+  LevelSetConfig config;
+  config.resolution = 32;
+  config.padding = 0.01;
+  const LevelSetField field = dishload::BuildLevelSet(tree, config);
+  CHECK(field.source_fingerprint() == dishload::CalcMeshFingerprint(tree.mesh()));
+  // Nodes are the float of the exact tree distance.
+  int node_mismatches = 0;
+  for (int k = 0; k < field.dims().z(); k += 3) {
+    for (int j = 0; j < field.dims().y(); ++j) {
+      for (int i = 0; i < field.dims().x(); ++i) {
+        const Vector3d p = field.node_position(i, j, k);
+        if (field.node_value(i, j, k) != static_cast<float>(tree.SignedDistance(p).signed_distance)) ++node_mismatches;
+      }
+    }
+  }
+  CHECK(node_mismatches == 0);
+  // The inscribed polyhedron is within gap = R (1 - cos a) of the sphere, a = the larger angular step, so
+  // its signed distance is within gap of the sphere's; the interpolant, a convex combination, keeps that
+  // and adds the sphere's trilinear bound 3 h^2 / (8 r_min) (see the sphere test) and float rounding.
+  const double gap = radius * (1.0 - std::cos(std::max(2 * M_PI / slices, M_PI / stacks)));
+  const double h = field.voxel_size();
+  dishload::Pcg32 rng(dishload::test::TestSeed(), 7);
+  const int count = dishload::test::TestCount(2000);
+  int violations = 0, tested = 0;
+  double max_error = 0.0, sum_normal_error = 0.0;
+  for (int q = 0; q < count; ++q) {
+    const Vector3d p = PointInBox(field, &rng);
+    const double r_min = p.norm() - std::sqrt(3.0) * h;
+    if (r_min < 0.25 * radius) continue;
+    ++tested;
+    Vector3d g;
+    const double error = std::abs(field.ValueAndGradient(p, &g) - (p.norm() - radius));
+    if (error > gap + 3 * h * h / (8 * r_min) + kFloatEps * 0.2) ++violations;
+    max_error = std::max(max_error, error);
+    sum_normal_error += (g - p.normalized()).norm();
+  }
+  CAPTURE(gap, h, max_error);
+  CHECK(tested > count / 2);
+  CHECK(violations == 0);
+  CHECK(sum_normal_error / tested < 0.05);
+}
+
+TEST_CASE("level_set: field of a MeshTree box matches the analytic distance", "[geometry][level_set]") {
+  const Vector3d b(0.05, 0.03, 0.02);
+  const dishload::MeshTree tree = dishload::MeshTree::Build(dishload::MakeBox(2 * b));
+  LevelSetConfig config;
+  config.voxel_size = 0.004;
+  config.padding = 0.012;
+  const LevelSetField field = dishload::BuildLevelSet(tree, config);
+  const double h = field.voxel_size();
+  int node_violations = 0;
+  for (int k = 0; k < field.dims().z(); ++k) {
+    for (int j = 0; j < field.dims().y(); ++j) {
+      for (int i = 0; i < field.dims().x(); ++i) {
+        const double exact = BoxSdf(field.node_position(i, j, k), b);
+        if (std::abs(field.node_value(i, j, k) - exact) > kFloatEps * std::abs(exact) + 1e-15) ++node_violations;
+      }
+    }
+  }
+  CHECK(node_violations == 0);
+  // Everywhere: |I f - f| = |sum w_n (f(n) - f(Q))| <= sqrt(3) h since f is 1-Lipschitz. Where the point and
+  // all 8 nodes of its cell lie in one affine piece of f (a face slab outside, one pyramid inside), the
+  // interpolant is exact up to float rounding, value and gradient.
+  dishload::Pcg32 rng(dishload::test::TestSeed(), 8);
+  const int count = dishload::test::TestCount(4000);
+  int lipschitz_violations = 0, affine_violations = 0, affine_tested = 0;
+  for (int q = 0; q < count; ++q) {
+    const Vector3d p = PointInBox(field, &rng);
+    Vector3d g;
+    const double v = field.ValueAndGradient(p, &g);
+    const double exact = BoxSdf(p, b);
+    if (std::abs(v - exact) > std::sqrt(3.0) * h) ++lipschitz_violations;
+    const Eigen::Vector3d f = (p - field.origin()) / h;
+    const Eigen::Vector3i cell = f.array().floor().cast<int>().min(field.dims().array() - 2);
+    const int piece = BoxPiece(p, b);
+    bool one_piece = piece != 0;
+    for (int c = 0; c < 8 && one_piece; ++c) {
+      const Vector3d n = field.node_position(cell.x() + (c & 1), cell.y() + ((c >> 1) & 1), cell.z() + ((c >> 2) & 1));
+      one_piece = BoxPiece(n, b) == piece;
+    }
+    if (!one_piece) continue;
+    ++affine_tested;
+    const int axis = (std::abs(piece) - 1) / 2;
+    const Vector3d normal = Vector3d::Unit(axis) * (p[axis] > 0.0 ? 1.0 : -1.0);
+    if (std::abs(v - exact) > 1e-8 || (g - normal).norm() > 1e-5) ++affine_violations;
+  }
+  CHECK(lipschitz_violations == 0);
+  CHECK(affine_tested > count / 10);
+  CHECK(affine_violations == 0);
+}
+
+TEST_CASE("level_set: MeshTree build does not depend on the thread count", "[geometry][level_set]") {
+  ThreadCountGuard guard;
+  const dishload::MeshTree tree = dishload::MeshTree::Build(dishload::MakeTorus(0.05, 0.015, 48, 16));
+  LevelSetConfig config;
+  config.resolution = 28;
+  omp_set_num_threads(1);
+  const LevelSetField one = dishload::BuildLevelSet(tree, config);
+  omp_set_num_threads(2);
+  const LevelSetField two = dishload::BuildLevelSet(tree, config);
+  REQUIRE(one.values().size() == two.values().size());
+  CHECK(std::memcmp(one.values().data(), two.values().data(), one.values().size() * sizeof(float)) == 0);
+  // The byte-level files are identical too.
+  const std::string dir = dishload::test::ScratchDir();
+  one.Save(dir + "/level_set_threads_1.dlls");
+  two.Save(dir + "/level_set_threads_2.dlls");
+  CHECK(ReadBytes(dir + "/level_set_threads_1.dlls") == ReadBytes(dir + "/level_set_threads_2.dlls"));
+}
+
+TEST_CASE("level_set: mesh fingerprint sees every change", "[geometry][level_set]") {
+  const dishload::TriangleMesh mesh = dishload::MakeBox({0.1, 0.2, 0.3});
+  const std::uint64_t base = dishload::CalcMeshFingerprint(mesh);
+  CHECK(dishload::CalcMeshFingerprint(dishload::MakeBox({0.1, 0.2, 0.3})) == base);
+  dishload::TriangleMesh moved = mesh;
+  moved.vertices[3].x() = std::nextafter(moved.vertices[3].x(), 1.0);
+  CHECK(dishload::CalcMeshFingerprint(moved) != base);
+  dishload::TriangleMesh flipped = mesh;
+  std::swap(flipped.triangles[5][0], flipped.triangles[5][1]);
+  CHECK(dishload::CalcMeshFingerprint(flipped) != base);
+  dishload::TriangleMesh fewer = mesh;
+  fewer.triangles.pop_back();
+  CHECK(dishload::CalcMeshFingerprint(fewer) != base);
+}
+
+TEST_CASE("level_set: LoadOrBuildLevelSet caches by mesh fingerprint and config", "[geometry][level_set]") {
+  std::vector<std::string> warnings;
+  const dishload::WarningSink previous =
+      dishload::SetWarningSink([&](const std::string& message) { warnings.push_back(message); });
+  const std::string dir = dishload::test::ScratchDir() + "/level_set_cache";
+  std::filesystem::remove_all(dir);
+  const std::string path = dir + "/sub/mug.dlls";  // the helper creates the directory
+  const dishload::TriangleMesh mesh = dishload::MakeTorus(0.04, 0.01, 32, 12);
+  LevelSetConfig config;
+  config.resolution = 20;
+  bool loaded = true;
+  const LevelSetField built = dishload::LoadOrBuildLevelSet(mesh, config, path, &loaded);
+  CHECK_FALSE(loaded);
+  REQUIRE(std::filesystem::exists(path));
+  const std::vector<unsigned char> bytes = ReadBytes(path);
+
+  const LevelSetField cached = dishload::LoadOrBuildLevelSet(mesh, config, path, &loaded);
+  CHECK(loaded);
+  CHECK(cached.values() == built.values());
+  const dishload::MeshTree tree = dishload::MeshTree::Build(mesh);
+  dishload::LoadOrBuildLevelSet(tree, config, path, &loaded);
+  CHECK(loaded);
+
+  // Another config (max_nodes aside) or another mesh: rebuilt and the file replaced.
+  LevelSetConfig bigger_limit = config;
+  bigger_limit.max_nodes *= 2;
+  dishload::LoadOrBuildLevelSet(mesh, bigger_limit, path, &loaded);
+  CHECK(loaded);
+  LevelSetConfig finer = config;
+  finer.resolution = 24;
+  const LevelSetField rebuilt = dishload::LoadOrBuildLevelSet(mesh, finer, path, &loaded);
+  CHECK_FALSE(loaded);
+  CHECK(rebuilt.dims() != built.dims());
+  CHECK(LevelSetField::Load(path).dims() == rebuilt.dims());
+  dishload::TriangleMesh moved = mesh;
+  moved.vertices[0] += Vector3d(0.0, 0.0, 1e-3);
+  dishload::LoadOrBuildLevelSet(moved, finer, path, &loaded);
+  CHECK_FALSE(loaded);
+  CHECK(LevelSetField::Load(path).source_fingerprint() == dishload::CalcMeshFingerprint(moved));
+  CHECK(warnings.empty());
+
+  // A corrupt cache is reported and replaced.
+  std::vector<unsigned char> corrupt = bytes;
+  corrupt[corrupt.size() / 2] ^= 0x40;
+  WriteBytes(path, corrupt);
+  const LevelSetField repaired = dishload::LoadOrBuildLevelSet(mesh, config, path, &loaded);
+  CHECK_FALSE(loaded);
+  REQUIRE(warnings.size() == 1);
+  CHECK(warnings[0].find(path) != std::string::npos);
+  CHECK(warnings[0].find("checksum") != std::string::npos);
+  CHECK(ReadBytes(path) == bytes);
+  dishload::SetWarningSink(previous);
 }
