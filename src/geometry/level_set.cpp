@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -401,10 +402,13 @@ LevelSetField LevelSetField::Load(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) throw FileError(path, "level-set file does not exist");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(path, std::string("cannot open level-set file: ") + std::strerror(errno));
-  std::vector<unsigned char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw FileError(path, "reading the level-set file failed");
-  const std::size_t size = buf.size();
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw FileError(path, "cannot get the size of the level-set file: " + ec.message());
 
+  // The header first, so that a wrong or damaged file is rejected before its data is read.
+  std::vector<unsigned char> buf(std::min<std::uintmax_t>(size, kHeaderBytes));
+  in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+  if (!in) throw FileError(path, "reading the level-set header failed");
   if (size < sizeof(kMagic) || std::memcmp(buf.data(), kMagic, sizeof(kMagic)) != 0) {
     throw FileError(path, size < sizeof(kMagic) ? "truncated: " + std::to_string(size) + " bytes, not even the magic"
                                                 : std::string("not a level-set file (wrong magic, expected DLLEVSET)"));
@@ -413,28 +417,31 @@ LevelSetField LevelSetField::Load(const std::string& path) {
     throw FileError(path, "truncated: " + std::to_string(size) + " bytes, shorter than the " +
                               std::to_string(kHeaderBytes + kChecksumBytes) + "-byte header and checksum");
   }
-  const unsigned char* p = buf.data();
-  const std::uint32_t version = GetU32(p + 8);
+  const std::uint32_t version = GetU32(buf.data() + 8);
   if (version != kLevelSetFileVersion) {
     throw FileError(path, "level-set format version " + std::to_string(version) + ", this build reads version " +
                               std::to_string(kLevelSetFileVersion));
   }
-  const std::uint32_t type = GetU32(p + 12);
+  const std::uint32_t type = GetU32(buf.data() + 12);
   if (type != kSampleFloat32) throw FileError(path, "unsupported sample type " + std::to_string(type));
-  const Eigen::Vector3i dims(GetI32(p + 16), GetI32(p + 20), GetI32(p + 24));
+  const Eigen::Vector3i dims(GetI32(buf.data() + 16), GetI32(buf.data() + 20), GetI32(buf.data() + 24));
   if ((dims.array() < 2).any() || (dims.array() > kMaxDim).any()) {
     std::ostringstream os;
     os << "implausible dims " << dims.transpose() << " (corrupt header)";
     throw FileError(path, os.str());
   }
   const std::size_t n = static_cast<std::size_t>(dims.x()) * dims.y() * dims.z();
-  const std::size_t expected = kHeaderBytes + 4 * n + kChecksumBytes;
+  const std::uintmax_t expected = kHeaderBytes + 4 * static_cast<std::uintmax_t>(n) + kChecksumBytes;
   if (size != expected) {
     throw FileError(path, std::string(size < expected ? "truncated" : "trailing bytes") + ": dims " +
                               std::to_string(dims.x()) + " x " + std::to_string(dims.y()) + " x " +
                               std::to_string(dims.z()) + " need " + std::to_string(expected) + " bytes, the file has " +
                               std::to_string(size));
   }
+  buf.resize(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(buf.data() + kHeaderBytes), static_cast<std::streamsize>(size - kHeaderBytes));
+  if (!in) throw FileError(path, "reading the level-set data failed (file changed while reading?)");
+  const unsigned char* p = buf.data();
   const std::uint64_t stored = GetU64(p + size - kChecksumBytes);
   const std::uint64_t computed = Fnv1a(p, size - kChecksumBytes);
   if (stored != computed) {

@@ -9,6 +9,7 @@
 #include "dishload/core/error.h"
 #include "dishload/core/log.h"
 #include "dishload/geometry/level_set.h"
+#include "dishload/geometry/mesh_tree.h"
 
 namespace dishload {
 

@@ -33,10 +33,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "dishload/geometry/mesh_tree.h"
 #include "dishload/geometry/triangle_mesh.h"
 
 namespace dishload {
+
+class MeshTree;  // dishload/geometry/mesh_tree.h
 
 /// How to lay out a level-set grid around the bounds of its source.
 struct LevelSetConfig {
