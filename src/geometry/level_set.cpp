@@ -18,7 +18,12 @@
 #include <sstream>
 #include <utility>
 
+#if defined(_WIN32)
+#include <io.h>
+#include <process.h>
+#else
 #include <unistd.h>
+#endif
 
 #include "dishload/core/error.h"
 
@@ -83,6 +88,22 @@ double GetF64(const unsigned char* p) {
   double v = 0.0;
   std::memcpy(&v, &u, sizeof(v));
   return v;
+}
+
+// Process id for unique temporary names, and flushing a stream to the disk before the rename.
+int ProcessId() {
+#if defined(_WIN32)
+  return _getpid();
+#else
+  return static_cast<int>(::getpid());
+#endif
+}
+bool SyncToDisk(std::FILE* f) {
+#if defined(_WIN32)
+  return _commit(_fileno(f)) == 0;
+#else
+  return ::fsync(::fileno(f)) == 0;
+#endif
 }
 
 std::string Hex(std::uint64_t v) {
@@ -378,11 +399,11 @@ void LevelSetField::Save(const std::string& path) const {
 
   // Unique temporary name in the same directory (rename is atomic only within one file system).
   static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  const std::string tmp = path + ".tmp." + std::to_string(ProcessId()) + "." + std::to_string(counter++);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) throw FileError(path, "cannot create temporary file " + tmp + ": " + std::strerror(errno));
   const bool written = std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
-  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  const bool flushed = std::fflush(f) == 0 && SyncToDisk(f);
   const bool closed = std::fclose(f) == 0;
   if (!written || !flushed || !closed) {
     const std::string why = std::strerror(errno);
