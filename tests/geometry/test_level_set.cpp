@@ -109,6 +109,31 @@ TEST_CASE("level_set: grid layout covers the padded bounds, centred", "[geometry
   CHECK(dims == Eigen::Vector3i(56, 19, 31));  // ceil(0.22 / .004) = 55, ceil(0.07/.004) = 18, ceil(.12/.004) = 30
 }
 
+TEST_CASE("level_set: raw samples, x fastest; cell faces take the larger cell", "[geometry][level_set]") {
+  // psi = max(x - h, 0) + 10 y + 100 z on a 3 x 2 x 2 grid: slope 0 along x in cell 0, 1 in cell 1.
+  const double h = 0.5;
+  const Eigen::Vector3i dims(3, 2, 2);
+  std::vector<float> values;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i) values.push_back(static_cast<float>(std::max(i * h - h, 0.0) + 10 * j + 100 * k));
+  const Vector3d origin(1.0, -2.0, 3.0);
+  const LevelSetField field(origin, h, dims, values);
+  CHECK(field.num_nodes() == 12);
+  CHECK(field.node_value(2, 1, 0) == 10.5f);
+  CHECK(field.node_value(0, 0, 1) == 100.0f);
+  CHECK(field.Value(field.node_position(2, 1, 1)) == 110.5);
+  CHECK(field.bounds().max() == origin + Vector3d(1.0, 0.5, 0.5));
+  CHECK(field.Contains(field.node_position(2, 1, 1)));
+  CHECK_FALSE(field.Contains(field.node_position(2, 1, 1) + Vector3d(1e-12, 0.0, 0.0)));
+  // The slopes along y and z are 10 and 100 per voxel of 0.5 m: 20 and 200 per metre.
+  CHECK(field.Gradient(origin + Vector3d(0.25, 0.1, 0.1)) == Vector3d(0.0, 20.0, 200.0));
+  CHECK(field.Gradient(origin + Vector3d(0.75, 0.1, 0.1)) == Vector3d(1.0, 20.0, 200.0));
+  CHECK(field.Gradient(origin + Vector3d(0.5, 0.1, 0.1)).x() == 1.0);  // on the face: the cell above
+  CHECK(field.Gradient(origin + Vector3d(1.0, 0.1, 0.1)).x() == 1.0);  // upper box face: the last cell
+  CHECK(field.Gradient(origin + Vector3d(0.0, 0.1, 0.1)).x() == 0.0);  // lower box face: the first cell
+}
+
 TEST_CASE("level_set: exact at grid nodes", "[geometry][level_set]") {
   const SphereSdf sphere;
   LevelSetConfig config;
