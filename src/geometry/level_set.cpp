@@ -244,8 +244,6 @@ void CalcLevelSetGrid(const Eigen::AlignedBox3d& source_bounds, const LevelSetCo
   const LevelSetConfig& c = config;
   DISHLOAD_THROW_UNLESS(std::isfinite(c.voxel_size) && c.voxel_size >= 0.0,
                         "LevelSetConfig: voxel_size must be > 0 (or 0 to use resolution), got " << c.voxel_size);
-  DISHLOAD_THROW_UNLESS(c.voxel_size > 0.0 || c.resolution >= 1,
-                        "LevelSetConfig: resolution must be >= 1 when voxel_size is 0, got " << c.resolution);
   DISHLOAD_THROW_UNLESS(c.resolution >= 1, "LevelSetConfig: resolution must be >= 1, got " << c.resolution);
   DISHLOAD_THROW_UNLESS(std::isfinite(c.padding) && c.padding >= 0.0,
                         "LevelSetConfig: padding must be finite and >= 0, got " << c.padding);
