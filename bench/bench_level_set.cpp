@@ -69,22 +69,36 @@ int main() {
   const auto exact = [&tree](const Vector3d& p) { return tree.SignedDistance(p).signed_distance; };
   const std::uint64_t fingerprint = dishload::CalcMeshFingerprint(mug);
 
+  // Every timing is the best of kReps runs: the machine is shared, and the minimum is the least disturbed.
+  constexpr int kReps = 3;
+  const auto best_of = [](auto&& run) {
+    double best = INFINITY;
+    for (int r = 0; r < kReps; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      run();
+      best = std::min(best, Seconds(t0));
+    }
+    return best;
+  };
   const int saved_threads = omp_get_max_threads();
+  std::vector<dishload::LevelSetField> fields;
   omp_set_num_threads(1);
-  auto t0 = std::chrono::steady_clock::now();
-  const dishload::LevelSetField one = dishload::BuildLevelSet(exact, cube, config, fingerprint);
-  const double build1 = Seconds(t0);
+  const double build1 = best_of([&] { fields.push_back(dishload::BuildLevelSet(exact, cube, config, fingerprint)); });
   omp_set_num_threads(2);
-  t0 = std::chrono::steady_clock::now();
-  const dishload::LevelSetField field = dishload::BuildLevelSet(exact, cube, config, fingerprint);
-  const double build2 = Seconds(t0);
-  const bool identical =
-      std::memcmp(one.values().data(), field.values().data(), field.values().size() * sizeof(float)) == 0;
+  const double build2 = best_of([&] { fields.push_back(dishload::BuildLevelSet(exact, cube, config, fingerprint)); });
+  bool identical = true;
+  for (const dishload::LevelSetField& f : fields) {
+    identical = identical &&
+                std::memcmp(f.values().data(), fields[0].values().data(), f.values().size() * sizeof(float)) == 0;
+  }
+  const dishload::LevelSetField field = fields.back();
+  fields.clear();
   dishload::LevelSetConfig banded_config = config;
   banded_config.narrow_band = 5 * field.voxel_size();
-  t0 = std::chrono::steady_clock::now();
-  const dishload::LevelSetField banded = dishload::BuildLevelSet(exact, cube, banded_config, fingerprint);
-  const double build_band2 = Seconds(t0);
+  const double build_band2 =
+      best_of([&] { fields.push_back(dishload::BuildLevelSet(exact, cube, banded_config, fingerprint)); });
+  const dishload::LevelSetField banded = fields.back();
+  fields.clear();
   omp_set_num_threads(saved_threads);
 
   // Queries on points uniform in the grid box, single thread (the matcher's inner loop), and one batch.
@@ -94,27 +108,25 @@ int main() {
   Eigen::Matrix3Xd points(3, n);
   for (int q = 0; q < n; ++q) points.col(q) = rng.UniformInBox(box.min(), box.max());
   double sink = 0.0;
-  t0 = std::chrono::steady_clock::now();
-  for (int q = 0; q < n; ++q) sink += field.Value(points.col(q));
-  const double ns_value = Seconds(t0) / n * 1e9;
-  t0 = std::chrono::steady_clock::now();
-  for (int q = 0; q < n; ++q) {
-    Vector3d g;
-    sink += field.ValueAndGradient(points.col(q), &g) + g.x();
-  }
-  const double ns_value_grad = Seconds(t0) / n * 1e9;
+  const double ns_value = best_of([&] {
+    for (int q = 0; q < n; ++q) sink += field.Value(points.col(q));
+  }) / n * 1e9;
+  const double ns_value_grad = best_of([&] {
+    for (int q = 0; q < n; ++q) {
+      Vector3d g;
+      sink += field.ValueAndGradient(points.col(q), &g) + g.x();
+    }
+  }) / n * 1e9;
   Eigen::VectorXd values;
   Eigen::Matrix3Xd grads;
   omp_set_num_threads(2);
-  t0 = std::chrono::steady_clock::now();
-  field.ValuesAndGradients(points, &values, &grads);
-  const double ns_batch2 = Seconds(t0) / n * 1e9;
+  const double ns_batch2 = best_of([&] { field.ValuesAndGradients(points, &values, &grads); }) / n * 1e9;
   omp_set_num_threads(saved_threads);
   sink += values.sum();
   std::vector<double> exact_values(n_exact);
-  t0 = std::chrono::steady_clock::now();
-  for (int q = 0; q < n_exact; ++q) exact_values[q] = exact(points.col(q));
-  const double ns_exact = Seconds(t0) / n_exact * 1e9;
+  const double ns_exact = best_of([&] {
+    for (int q = 0; q < n_exact; ++q) exact_values[q] = exact(points.col(q));
+  }) / n_exact * 1e9;
   // Accuracy of the field against the exact distance on the same points. The handle's ends are buried in
   // the wall: the two overlapping closed surfaces make the pseudonormal sign, hence the exact value, jump
   // inside the wall near them, which no interpolant follows; the errors away from them are reported apart.
@@ -135,14 +147,9 @@ int main() {
 
   // File size, save and load times.
   const std::string path = (std::filesystem::temp_directory_path() / "bench_level_set_mug.dlls").string();
-  t0 = std::chrono::steady_clock::now();
-  field.Save(path);
-  const double save_ms = Seconds(t0) * 1e3;
+  const double save_ms = best_of([&] { field.Save(path); }) * 1e3;
   const auto file_bytes = static_cast<double>(std::filesystem::file_size(path));
-  const int loads = 5;
-  t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < loads; ++i) sink += dishload::LevelSetField::Load(path).values()[0];
-  const double load_ms = Seconds(t0) / loads * 1e3;
+  const double load_ms = best_of([&] { sink += dishload::LevelSetField::Load(path).values()[0]; }) * 1e3;
   std::filesystem::remove(path);
 
   // Sphere (R = 0.1 m): worst trilinear error near the surface (0.75 R < r < 1.15 R) against h, and its
@@ -174,7 +181,7 @@ int main() {
   const Eigen::Vector3i d = field.dims();
   std::printf("level set of a mug (%d triangles), grid %d x %d x %d nodes, h = %.3f mm\n", mug.num_triangles(), d.x(),
               d.y(), d.z(), field.voxel_size() * 1e3);
-  std::printf("  %-44s %12s\n", "quantity", "value");
+  std::printf("  %-44s %12s\n", "quantity (every timing: best of 3 runs)", "value");
   std::printf("  %-44s %12.3f\n", "build, 1 thread [s]", build1);
   std::printf("  %-44s %12.3f\n", "build, 2 threads [s]", build2);
   std::printf("  %-44s %12.2f\n", "speedup 2 vs 1 threads", build1 / build2);
