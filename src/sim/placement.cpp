@@ -46,7 +46,7 @@ void CheckRotation(const Eigen::Matrix3d& R) {
 }
 }  // namespace
 
-PlacementValidator::PlacementValidator(std::shared_ptr<const CloudTree> container_W, const PhysicalMaterial& material,
+PlacementValidator::PlacementValidator(std::shared_ptr<const StaticCloud> container_W, const PhysicalMaterial& material,
                                        const SimConfig& sim, const ValidatorConfig& config)
     : cloud_(std::move(container_W)), material_(material), sim_(sim), config_(config) {
   DISHLOAD_THROW_UNLESS(cloud_ != nullptr, "PlacementValidator: null container cloud");

@@ -9,8 +9,13 @@
 namespace dishload {
 
 
-RigidShape::RigidShape(MeshTree tree, MassProperties unit, std::unique_ptr<CloudTree> samples, double radius)
-    : tree_(std::move(tree)), unit_(unit), samples_B_(std::move(samples)), radius_(radius) {}
+RigidShape::RigidShape(MeshTree tree, MassProperties unit, std::unique_ptr<CloudTree> samples, double radius,
+                       std::unique_ptr<LevelSetField> level_set)
+    : tree_(std::move(tree)),
+      unit_(unit),
+      samples_B_(std::move(samples)),
+      radius_(radius),
+      level_set_(std::move(level_set)) {}
 
 std::shared_ptr<const RigidShape> RigidShape::Create(const TriangleMesh& mesh_M, const RigidShapeConfig& config) {
   DISHLOAD_THROW_UNLESS(std::isfinite(config.surface_sample_spacing) && config.surface_sample_spacing > 0.0,
@@ -28,7 +33,30 @@ std::shared_ptr<const RigidShape> RigidShape::Create(const TriangleMesh& mesh_M,
   PointCloud samples = SampleMeshSurface(mesh_M, sampling);
   for (Eigen::Vector3d& p : samples.points) p -= unit.p_MCm;  // M -> B (pure translation)
   auto samples_tree = std::make_unique<CloudTree>(CloudTree::Build(samples));
-  return std::shared_ptr<const RigidShape>(new RigidShape(std::move(tree), unit, std::move(samples_tree), radius));
+  std::unique_ptr<LevelSetField> level_set;
+  if (config.level_set_resolution > 0) {
+    DISHLOAD_THROW_UNLESS(config.level_set_band > 0.0 && config.level_set_max_nodes > 0,
+                          "RigidShapeConfig: level_set_band " << config.level_set_band << ", level_set_max_nodes "
+                                                              << config.level_set_max_nodes);
+    Eigen::Vector3d lo, hi;
+    mesh_M.CalcBounds(&lo, &hi);
+    const Eigen::Vector3d size = hi - lo;
+    LevelSetConfig ls;
+    ls.voxel_size = size.maxCoeff() / config.level_set_resolution;
+    ls.padding = config.level_set_band;
+    // Grow the voxel until the grid fits the node budget.
+    const auto nodes = [&](double h) {
+      const Eigen::Vector3d n = ((size.array() + 2 * ls.padding) / h).ceil() + 2;
+      return n.prod();
+    };
+    while (nodes(ls.voxel_size) > static_cast<double>(config.level_set_max_nodes)) ls.voxel_size *= 1.1;
+    ls.narrow_band = config.level_set_band;
+    level_set = std::make_unique<LevelSetField>(config.level_set_cache.empty()
+                                                    ? BuildLevelSet(tree, ls)
+                                                    : LoadOrBuildLevelSet(tree, ls, config.level_set_cache));
+  }
+  return std::shared_ptr<const RigidShape>(
+      new RigidShape(std::move(tree), unit, std::move(samples_tree), radius, std::move(level_set)));
 }
 
 }  // namespace dishload

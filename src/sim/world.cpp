@@ -83,6 +83,65 @@ struct RememberedContact {
   Eigen::Vector3d lambda_t_W{Eigen::Vector3d::Zero()};
 };
 
+// Environment points within `margin` of (or inside) a body, from the body's narrow-band level set: the
+// cloud tree is walked against the body's root box (posed into W, grown by the margin), and each point in
+// the box is looked up in the field, O(1) per point. Where the field is clamped (deeper than its band) the
+// exact OBB-tree signed distance is used instead.
+template <class Add>
+void QueryLevelSet(const CloudTree& cloud, const RigidShape& shape, const Eigen::Isometry3d& X_WM, double margin,
+                   const Add& add) {
+  const LevelSetField& field = *shape.level_set();
+  const Obb& root_M = shape.tree().nodes()[0].box;
+  const Eigen::Matrix3d R_WM = X_WM.linear();
+  const Eigen::Matrix3d R_MW = R_WM.transpose();
+  const Eigen::Vector3d half = root_M.half_extents.array() + margin;
+  const Obb box_W = root_M.Transformed(R_WM, X_WM.translation());
+  const Eigen::Matrix3d R_BoxW = box_W.axes.transpose();
+  // World-aligned half extents of the posed box, for the AABB-vs-OBB test on the world axes.
+  const Eigen::Vector3d box_W_aabb_half = box_W.axes.cwiseAbs() * half;
+  const double clamp_level = field.config().narrow_band * (1.0 - 1e-6);
+  const auto& nodes = cloud.nodes();
+  const auto& positions = cloud.ordered_positions();
+  const auto& order = cloud.ordered_points();
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const CloudTreeNode& node = nodes[stack[--top]];
+    const Eigen::Vector3d c = 0.5 * (node.lo + node.hi), h = 0.5 * (node.hi - node.lo);
+    const Eigen::Vector3d d = box_W.center - c;
+    if ((d.cwiseAbs().array() > (h + box_W_aabb_half).array()).any()) continue;  // world axes
+    // The box's own axes.
+    const Eigen::Vector3d d_M = box_W.axes.transpose() * d;
+    const Eigen::Vector3d h_M = box_W.axes.transpose().cwiseAbs() * h;
+    if ((d_M.cwiseAbs().array() > (h_M + half).array()).any()) continue;
+    if (!node.is_leaf()) {
+      if (top + 2 > 128) throw InvalidInput("QueryLevelSet: cloud tree deeper than 128 levels");
+      stack[top++] = node.left;
+      stack[top++] = node.right;
+      continue;
+    }
+    for (int k = node.first; k < node.first + node.count; ++k) {
+      const Eigen::Vector3d& p_W = positions[k];
+      // In the root box's own axes first: points outside the grown box are far from the body.
+      const Eigen::Vector3d p_Box = R_BoxW * (p_W - box_W.center);
+      if ((p_Box.cwiseAbs().array() > half.array()).any()) continue;
+      const Eigen::Vector3d p_M = R_MW * (p_W - X_WM.translation());
+      Eigen::Vector3d grad_M;
+      double phi = field.ValueAndGradient(p_M, &grad_M);
+      if (phi >= margin) continue;
+      if (phi <= -clamp_level) {
+        const SignedDistanceResult exact = shape.tree().SignedDistance(p_M);
+        phi = exact.signed_distance;
+        grad_M = exact.normal_M;
+      }
+      const double g = grad_M.norm();
+      const Eigen::Vector3d n_M = g > 0.0 ? Eigen::Vector3d(grad_M / g) : Eigen::Vector3d::UnitZ();
+      add(order[k], p_W, Eigen::Vector3d(R_WM * n_M), phi);
+    }
+  }
+}
+
 }  // namespace
 
 struct World::Impl {
@@ -99,7 +158,7 @@ struct World::Impl {
   };
   std::vector<Body> bodies;
 
-  std::shared_ptr<const CloudTree> env_cloud;
+  std::shared_ptr<const StaticCloud> env_cloud;
   std::shared_ptr<const MeshTree> env_mesh;
   PhysicalMaterial env_material;
   bool has_env{false};
@@ -169,26 +228,28 @@ void World::Impl::GatherBodyContacts(int i, double h) {
   const double speed_bound = body.state.v_WB.norm() + body.state.w_WB.norm() * body.shape->bounding_radius();
   const double margin = config.contact_margin + h * speed_bound + h * h * config.gravity.norm();
   if (env_cloud) {
-    FindPointsNearMesh(*env_cloud, body.shape->tree(), X_WM, margin, &prox);
     const PointCloud& cloud = env_cloud->cloud();
-    const bool normals = cloud.has_normals();
-    for (const PointMeshProximity& p : prox) {
-      // The environment point P pushes the body along minus the body's outward normal at C ...
-      Eigen::Vector3d n_W = -p.n_W;
-      Eigen::Vector3d p_W = p.p_WC;
-      if (normals) {
-        // ... or, when the cloud has normals, along the environment's own normal at P, applied at P. Near
-        // the body's edges the body normal turns sideways, and flat ground sliding under a body's edge would
-        // act like a row of little walls; the ground's normal does not. A normal that faces the wrong way
-        // (an unoriented scan) is flipped; one nearly tangent to the body's surface is kept as it is.
-        Eigen::Vector3d n_env = cloud.normals[p.point];
-        if (n_env.dot(n_W) < -0.3) n_env = -n_env;
-        n_W = n_env;
-        p_W = p.p_WP;
+    const Eigen::Isometry3d X_BW = X_WB.inverse();
+    // Adds environment point `index` at p_W, where the body's signed distance is `gap` and its outward
+    // normal nb_W. The contact pushes the body along the environment's normal where the environment is
+    // flat there, along minus the body's normal elsewhere (environment.h says why); a flat point's normal
+    // that faces away from the body (an unoriented scan) is flipped.
+    auto add = [&](int index, const Eigen::Vector3d& p_W, const Eigen::Vector3d& nb_W, double gap) {
+      Eigen::Vector3d n_W = -nb_W;
+      if (env_cloud->is_flat(index)) {
+        const Eigen::Vector3d& n_env = cloud.normals[index];
+        n_W = n_env.dot(n_W) >= 0.0 ? n_env : Eigen::Vector3d(-n_env);
       }
-      const Eigen::Vector3d p_B = X_WB.inverse() * p_W;
-      const Eigen::Vector3d n_B = X_WB.linear().transpose() * n_W;
-      candidates.push_back({ContactKey(p_B, n_B, config.contact_cell, -1), p_W, n_W, p.signed_distance});
+      const Eigen::Vector3d p_B = X_BW * p_W;
+      const Eigen::Vector3d n_B = X_BW.linear() * n_W;
+      candidates.push_back({ContactKey(p_B, n_B, config.contact_cell, -1), p_W, n_W, gap});
+    };
+    const LevelSetField* field = body.shape->level_set();
+    if (field != nullptr) {
+      QueryLevelSet(env_cloud->tree(), *body.shape, X_WM, margin, add);
+    } else {
+      FindPointsNearMesh(env_cloud->tree(), body.shape->tree(), X_WM, margin, &prox);
+      for (const PointMeshProximity& p : prox) add(p.point, p.p_WP, p.n_W, p.signed_distance);
     }
   }
   if (env_mesh) {
@@ -341,6 +402,17 @@ StepReport World::Impl::Step() {
     AddRowsForPair(i, -1, mu, e, h);
   }
   const int nrows = static_cast<int>(rows.size());
+  auto kinetic = [&]() {
+    double e = 0.0;
+    for (int i = 0; i < nb; ++i) {
+      const Body& b = bodies[i];
+      const Eigen::Matrix3d R = b.state.q_WB.toRotationMatrix();
+      const Eigen::Vector3d w = vel[i].tail<3>();
+      e += 0.5 * b.mass * vel[i].head<3>().squaredNorm() + 0.5 * w.dot(R * b.I_B * R.transpose() * w);
+    }
+    return e;
+  };
+  report.kinetic_energy_free = kinetic();
   report.contacts_found = total_candidates;
   report.contacts_used = static_cast<int>(contacts.size());
   report.max_penetration = max_pen;
@@ -376,6 +448,8 @@ StepReport World::Impl::Step() {
       for (int r = 0; r < nrows; ++r) prow[r].target = saved_targets[r];
     }
   }
+
+  report.kinetic_energy_after_contacts = kinetic();
 
   // Remember impulses by cell for next step's warm start, and report them.
   current.clear();
@@ -442,7 +516,7 @@ World::~World() = default;
 World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
 
-void World::SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const PhysicalMaterial& material) {
+void World::SetEnvironment(std::shared_ptr<const StaticCloud> cloud_W, const PhysicalMaterial& material) {
   DISHLOAD_THROW_UNLESS(cloud_W != nullptr, "World::SetEnvironment: null cloud tree");
   CheckMaterial(material, false);
   impl_->env_cloud = std::move(cloud_W);

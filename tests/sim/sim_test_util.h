@@ -5,6 +5,7 @@
 #include "dishload/geometry/cloud_tree.h"
 #include "dishload/geometry/point_cloud.h"
 #include "dishload/geometry/primitives.h"
+#include "dishload/sim/environment.h"
 #include "dishload/sim/rigid_body.h"
 
 namespace dishload::test {
@@ -21,8 +22,8 @@ inline PointCloud PlaneCloud(double size, double spacing, double height = 0.0) {
   return c;
 }
 
-inline std::shared_ptr<const CloudTree> PlaneTree(double size = 0.6, double spacing = 0.004, double height = 0.0) {
-  return std::make_shared<const CloudTree>(CloudTree::Build(PlaneCloud(size, spacing, height)));
+inline std::shared_ptr<const StaticCloud> PlaneTree(double size = 0.6, double spacing = 0.004, double height = 0.0) {
+  return StaticCloud::Create(PlaneCloud(size, spacing, height));
 }
 
 }  // namespace dishload::test

@@ -112,30 +112,40 @@ TEST_CASE("world: a tall block stands below its critical tilt and tips over abov
   }
 }
 
-TEST_CASE("world: mechanical energy never grows without restitution", "[sim][world]") {
+TEST_CASE("world: contacts never add kinetic energy without restitution", "[sim][world]") {
+  // Random drops of a box, tumbling, onto a plane. At every step the contact solve may only remove kinetic
+  // energy (PGS minimises it over the impulses), and over the run the mechanical energy never exceeds its
+  // start by more than the position correction can lift the box (its mass times g times the allowed
+  // penetration slop and the interpolation error of the level set, 1 mm).
   Pcg32 rng(test::TestSeed());
   const int drops = test::TestCount(6);
   const auto box = RigidShape::Create(MakeBox({0.08, 0.05, 0.03}));
-  int violations = 0;
+  int gains = 0, rises = 0;
   for (int d = 0; d < drops; ++d) {
     World world;
     world.SetEnvironment(test::PlaneTree(1.0, 0.004), {2400, rng.Uniform(0.1, 0.8), 0.0});
     BodyState s = At({rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(0.06, 0.12)}, rng.Rotation());
     s.w_WB = rng.UnitVector() * rng.Uniform(0.0, 5.0);
     const int b = world.AddBody(box, {2400, 0.5, 0.0}, s);
-    double previous = world.kinetic_energy(b) + world.potential_energy(b);
-    const double scale = world.mass(b) * kG * 0.12;
+    const double start = world.kinetic_energy(b) + world.potential_energy(b);
+    const double lift = world.mass(b) * kG * 1e-3;
     while (world.time() < 1.0) {
-      world.Step();
-      const double e = world.kinetic_energy(b) + world.potential_energy(b);
-      if (e > previous + 1e-6 * scale) {
-        ++violations;
-        UNSCOPED_INFO("drop " << d << " t = " << world.time() << " energy rose by " << e - previous << " J");
+      const StepReport r = world.Step();
+      if (r.kinetic_energy_after_contacts > r.kinetic_energy_free * (1 + 1e-9) + 1e-12) {
+        ++gains;
+        UNSCOPED_INFO("drop " << d << " t = " << world.time() << ": contacts added "
+                              << r.kinetic_energy_after_contacts - r.kinetic_energy_free << " J");
       }
-      previous = e;
+      const double e = world.kinetic_energy(b) + world.potential_energy(b);
+      if (e > start + lift) {
+        ++rises;
+        UNSCOPED_INFO("drop " << d << " t = " << world.time() << ": energy " << e - start << " J above the start");
+      }
     }
+    CHECK(world.kinetic_energy(b) < 1e-6);  // and it comes to rest
   }
-  CHECK(violations == 0);
+  CHECK(gains == 0);
+  CHECK(rises == 0);
 }
 
 TEST_CASE("world: a ball with restitution e rebounds to e^2 h", "[sim][world]") {
@@ -179,7 +189,7 @@ TEST_CASE("world: bad configuration and inputs throw InvalidInput", "[sim][world
   CHECK_THROWS_AS(world.AddBody(box, {2400, 0.5, 1.5}, At({0, 0, 0})), InvalidInput);
   CHECK_THROWS_AS(world.AddBody(box, {}, At({std::nan(""), 0, 0})), InvalidInput);
   CHECK_THROWS_AS(world.AddBody(nullptr, {}, At({0, 0, 0})), InvalidInput);
-  CHECK_THROWS_AS(world.SetEnvironment(std::shared_ptr<const CloudTree>(), PhysicalMaterial{}), InvalidInput);
+  CHECK_THROWS_AS(world.SetEnvironment(std::shared_ptr<const StaticCloud>(), PhysicalMaterial{}), InvalidInput);
   // A flat (zero-volume) mesh cannot be a rigid body.
   TriangleMesh flat;
   flat.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};

@@ -25,6 +25,7 @@
 
 #include "dishload/geometry/cloud_tree.h"
 #include "dishload/geometry/mesh_tree.h"
+#include "dishload/sim/environment.h"
 #include "dishload/sim/rigid_body.h"
 #include "dishload/sim/world.h"
 
@@ -76,7 +77,7 @@ struct PlacementObject {
 class PlacementValidator {
  public:
   /// @param container_W  hierarchy over the container's cloud, world frame (shared, immutable).
-  PlacementValidator(std::shared_ptr<const CloudTree> container_W, const PhysicalMaterial& container_material,
+  PlacementValidator(std::shared_ptr<const StaticCloud> container_W, const PhysicalMaterial& container_material,
                      const SimConfig& sim = {}, const ValidatorConfig& config = {});
   /// The same against a container mesh (vertices in W).
   PlacementValidator(std::shared_ptr<const MeshTree> container_W, const PhysicalMaterial& container_material,
@@ -98,7 +99,7 @@ class PlacementValidator {
   const ValidatorConfig& config() const { return config_; }
 
  private:
-  std::shared_ptr<const CloudTree> cloud_;
+  std::shared_ptr<const StaticCloud> cloud_;
   std::shared_ptr<const MeshTree> mesh_;
   PhysicalMaterial material_;
   SimConfig sim_;

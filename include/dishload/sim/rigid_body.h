@@ -6,13 +6,16 @@
 /// Frames: M is the mesh's own frame (the frame its vertices are given in). B is the body frame: origin at
 /// the centre of mass Bcm, axes parallel to M's. So X_MB is a pure translation by p_MBcm.
 
+#include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "dishload/geometry/cloud_tree.h"
+#include "dishload/geometry/level_set.h"
 #include "dishload/geometry/mass_properties.h"
 #include "dishload/geometry/mesh_tree.h"
 #include "dishload/geometry/triangle_mesh.h"
@@ -22,6 +25,14 @@ namespace dishload {
 struct RigidShapeConfig {
   MeshTreeConfig tree;                 ///< OBB tree build options
   double surface_sample_spacing = 0.004;  ///< m between surface samples used against other bodies (> 0)
+  /// Narrow-band level set of the mesh for fast contact queries (World uses it when present): voxels along
+  /// the longest side of the mesh's box; 0 disables it (contacts then use exact OBB-tree distances). The
+  /// voxel grows if the grid would exceed `level_set_max_nodes`.
+  int level_set_resolution = 200;
+  double level_set_band = 0.004;          ///< m; |psi| is exact up to the band, clamped beyond it
+  std::int64_t level_set_max_nodes = 2'000'000;
+  /// If not empty, the level set is loaded from / saved to this file (LoadOrBuildLevelSet).
+  std::string level_set_cache;
 };
 
 /// Geometry and unit-density mass properties of a closed mesh, built once and shared (immutable,
@@ -41,13 +52,17 @@ class RigidShape {
   const CloudTree& samples_B() const { return *samples_B_; }
   /// Radius of the smallest sphere about Bcm containing the mesh.
   double bounding_radius() const { return radius_; }
+  /// Narrow-band signed distance field of the mesh in M, or null when disabled.
+  const LevelSetField* level_set() const { return level_set_.get(); }
 
  private:
-  RigidShape(MeshTree tree, MassProperties unit, std::unique_ptr<CloudTree> samples, double radius);
+  RigidShape(MeshTree tree, MassProperties unit, std::unique_ptr<CloudTree> samples, double radius,
+             std::unique_ptr<LevelSetField> level_set);
   MeshTree tree_;
   MassProperties unit_;
   std::unique_ptr<CloudTree> samples_B_;
   double radius_{0.0};
+  std::unique_ptr<LevelSetField> level_set_;
 };
 
 /// Surface properties of a body or of the environment.

@@ -32,6 +32,7 @@
 #include "dishload/geometry/cloud_tree.h"
 #include "dishload/geometry/mesh_tree.h"
 #include "dishload/geometry/point_cloud.h"
+#include "dishload/sim/environment.h"
 #include "dishload/sim/lcp.h"
 #include "dishload/sim/rigid_body.h"
 
@@ -53,11 +54,11 @@ struct SimConfig {
   double max_correction_speed = 0.5;                ///< m/s cap on the split-impulse push-out
   double restitution_threshold = 0.05;              ///< m/s; slower impacts do not bounce
   double contact_cell = 0.01;                       ///< m; reduction grid cell in the body frame
-  int max_contacts_per_pair = 24;                   ///< after reduction (>= 1)
+  int max_contacts_per_pair = 12;                   ///< after reduction (>= 1)
   double regularization = 1e-7;                     ///< relative constraint force mixing on the diagonal
   CombineRule friction_rule = CombineRule::kMax;    ///< how body and environment friction combine
   CombineRule restitution_rule = CombineRule::kMax;
-  PgsConfig pgs{30, 1e-7, 1.0};                     ///< velocity solve
+  PgsConfig pgs{100, 1e-7, 1.0};                    ///< velocity solve (warm started: usually a few sweeps)
   PgsConfig position_pgs{15, 1e-7, 1.0};            ///< split-impulse solve
 };
 
@@ -78,6 +79,10 @@ struct StepReport {
   PgsReport velocity_solve;
   PgsReport position_solve;
   double max_penetration{0.0};  ///< m, >= 0
+  /// Kinetic energy of the free velocities (gravity applied, no contact) and after the contact solve, J.
+  /// Without restitution the contact impulses only remove energy: after <= free (up to rounding).
+  double kinetic_energy_free{0.0};
+  double kinetic_energy_after_contacts{0.0};
 };
 
 class World {
@@ -88,8 +93,8 @@ class World {
   World(World&&) noexcept;
   World& operator=(World&&) noexcept;
 
-  /// The static environment as a cloud (points in W). The tree can be shared between worlds (and threads).
-  void SetEnvironment(std::shared_ptr<const CloudTree> cloud_W, const PhysicalMaterial& material);
+  /// The static environment as a cloud (points in W), shared between worlds (and threads).
+  void SetEnvironment(std::shared_ptr<const StaticCloud> cloud_W, const PhysicalMaterial& material);
   /// The static environment as a mesh (vertices in W). Its tree can be shared.
   void SetEnvironment(std::shared_ptr<const MeshTree> mesh_W, const PhysicalMaterial& material);
   /// Adds a dynamic body; returns its index. Throws InvalidInput for a bad material or state.
