@@ -184,3 +184,21 @@ TEST_CASE("placement: results do not depend on the thread count", "[sim][placeme
     CHECK(one[i].X_WM_final.matrix() == two[i].X_WM_final.matrix());
   }
 }
+
+TEST_CASE("placement: a cereal bowl mouth down over a peg of dishwasher 2's bowl row is stable",
+          "[sim][placement]") {
+  const Rack upper = MakeDishwasher2().racks.at(1);
+  REQUIRE(upper.name == "upper");
+  const TineRow& bowls = upper.rows.at(3);
+  REQUIRE(bowls.name == "bowls");
+  const auto cloud = StaticCloud::Create(LoadPointCloud(test::SourcePath("assets/dishwashers/dw2/upper_cloud.pcd")));
+  const PlacementValidator validator(cloud, {2400, 0.4, 0.0});
+  const PlacementObject bowl{RigidShape::Create(LoadMesh(test::SourcePath("assets/objects/cereal_bowl.obj"))),
+                             {2400, 0.4, 0.0}};
+  // Centred over the foot of peg 4: the peg stands up into the bowl and the rim rests on the floor grid.
+  const Eigen::Vector3d foot = bowls.CalcFoot(4);
+  const PlacementResult r = validator.Validate(bowl, {foot.x(), foot.y(), upper.floor_top_z},
+                                               CalcPlacingRotation(ItemClass::kBowl).toRotationMatrix());
+  CAPTURE(ToString(r.reason), r.deviation, r.rotation_angle, r.translation);
+  CHECK(r.valid);
+}
