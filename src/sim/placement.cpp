@@ -17,6 +17,7 @@ const char* ToString(PlacementReason reason) {
     case PlacementReason::kLeft: return "left";
     case PlacementReason::kTimeout: return "timeout";
     case PlacementReason::kDiverged: return "diverged";
+    case PlacementReason::kBlocked: return "blocked";
   }
   return "unknown";
 }
@@ -33,6 +34,8 @@ void CheckConfig(const ValidatorConfig& c) {
   DISHLOAD_THROW_UNLESS(c.max_time > 0.0 && std::isfinite(c.max_time),
                         "ValidatorConfig: max_time must be positive, got " << c.max_time);
   DISHLOAD_THROW_UNLESS(c.max_travel > 0.0, "ValidatorConfig: max_travel must be positive, got " << c.max_travel);
+  DISHLOAD_THROW_UNLESS(c.max_start_penetration >= 0.0,
+                        "ValidatorConfig: max_start_penetration must be >= 0, got " << c.max_start_penetration);
   DISHLOAD_THROW_UNLESS(c.rotation_tolerance > 0.0 && c.rotation_tolerance < M_PI && c.translation_tolerance > 0.0,
                         "ValidatorConfig: rotation_tolerance " << c.rotation_tolerance
                                                                << " rad, translation_tolerance "
@@ -113,6 +116,11 @@ PlacementResult PlacementValidator::Validate(const PlacementObject& object, cons
       const StepReport report = world.Step();
       result.steps = step + 1;
       result.max_penetration = std::max(result.max_penetration, report.max_penetration);
+      // The first step's contacts are those of the start pose.
+      if (step == 0 && report.max_penetration > config_.max_start_penetration) {
+        result.reason = PlacementReason::kBlocked;
+        break;
+      }
       const BodyState& s = world.state(body);
       const double energy = world.kinetic_energy(body);
       if (!(energy < energy_cap)) {

@@ -41,6 +41,9 @@ struct ValidatorConfig {
   double max_travel = 0.10;            ///< m: the centre of mass farther than this from its start ends the run
   double rotation_tolerance = 15.0 * M_PI / 180.0;  ///< rad, see the deviation above
   double translation_tolerance = 0.03;               ///< m, see the deviation above
+  /// m: a start pose that penetrates the container deeper than this is kBlocked without simulating (the
+  /// arm would have to push the object through the wires to get it there).
+  double max_start_penetration = 0.001;
 };
 
 enum class PlacementReason {
@@ -49,6 +52,7 @@ enum class PlacementReason {
   kLeft,         ///< moved farther than max_travel from the placing point
   kTimeout,      ///< not at rest within max_time
   kDiverged,     ///< the simulation produced a non-finite state or an energy blow-up
+  kBlocked,      ///< the object already cuts into the container at its start pose: it cannot be put there
 };
 
 /// Human-readable name of a reason ("stable", "deviated", ...).
