@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
 #include "common/test_util.h"
@@ -231,9 +232,10 @@ TEST_CASE("mesh_io: OBJ and PLY round trips are exact and deterministic", "[geom
       CHECK(ReadFile(again) == bytes);
     }
   }
-  // The temporary files are gone.
+  // The temporary files are gone (only this test's files: others may be saving in parallel).
   for (const auto& entry : fs::directory_iterator(dishload::test::ScratchDir())) {
-    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("mesh_io_roundtrip", 0) == 0) CHECK(name.find(".tmp.") == std::string::npos);
   }
   CHECK(warnings.messages.empty());
 }
@@ -332,6 +334,21 @@ TEST_CASE("mesh_io: OBJ polygons, negative indices and texture/normal references
   CHECK(m.triangles[1] == Eigen::Vector3i(0, 2, 3));
   CHECK(m.triangles[2] == Eigen::Vector3i(4, 5, 6));
   CHECK(m.CalcArea() == Approx(1.5).epsilon(1e-15));
+
+  // A concave L (area 3) starting at a corner that cannot see the whole polygon: a fan from there would
+  // cover the notch; ear clipping gives four triangles, all facing +z, covering exactly the L. In the
+  // plane x = 1 with the normal along +x, to exercise the projection.
+  const std::string l_path = Scratch("concave_l.obj");
+  WriteFile(l_path,
+            "v 1 2 1\nv 1 1 1\nv 1 1 2\nv 1 0 2\nv 1 0 0\nv 1 2 0\n"
+            "f 1 2 3 4 5 6\n");
+  const TriangleMesh l = LoadMesh(l_path);
+  REQUIRE(l.num_triangles() == 4);
+  CHECK(l.CalcArea() == Approx(3.0).epsilon(1e-15));
+  for (int f = 0; f < 4; ++f) {
+    CAPTURE(f);
+    CHECK((l.corner(f, 1) - l.corner(f, 0)).cross(l.corner(f, 2) - l.corner(f, 0)).x() > 0.0);
+  }
 }
 
 TEST_CASE("mesh_io: PLY in ascii and big endian, with extra properties and elements", "[geometry][mesh_io]") {
