@@ -7,5 +7,5 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 "$here/scripts/install_deps.sh"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j2 --target inspect_scene
-"$build/apps/inspect_scene" --scene "$here/assets/scenes/default.scene"
+cmake --build "$build" -j2 --target validate_placements
+"$build/apps/validate_placements" --scene "$here/assets/scenes/default.scene" --count 16 --out "$build/default_placements.csv"
