@@ -21,6 +21,9 @@ foreach(domain core geometry assets sim sensor robot perception learn plan apps)
       ${PCL_FEATURES_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES}
       fcl ccd assimp::assimp)
     dishload_set_warnings(${exe})
+    if(domain STREQUAL "apps" AND TARGET validate_placements)
+      add_dependencies(${exe} validate_placements)
+    endif()
     catch_discover_tests(${exe} TEST_PREFIX "${domain}: " WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                          PROPERTIES TIMEOUT 600)
   endif()
