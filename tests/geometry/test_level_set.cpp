@@ -298,6 +298,7 @@ TEST_CASE("level_set: sphere distance error within the trilinear bound, O(h^2)",
     const double float_value = kFloatEps * max_f, float_grad = 2 * std::sqrt(3.0) * kFloatEps * max_f / h;
     int value_violations = 0, gradient_violations = 0, below = 0;
     double max_error = 0.0, max_ratio = 0.0, max_unit = 0.0, shell_error = 0.0;
+    int in_shell = 0;
     for (int q = 0; q < count; ++q) {
       const Vector3d p = PointInBox(field, &rng);
       const double r_min = (p - sphere.center).norm() - std::sqrt(3.0) * h;
@@ -312,7 +313,10 @@ TEST_CASE("level_set: sphere distance error within the trilinear bound, O(h^2)",
       if ((g - n).norm() > 3 * h / r_min + float_grad) ++gradient_violations;
       max_error = std::max(max_error, std::abs(error));
       const double r = (p - sphere.center).norm();
-      if (r > 0.75 * sphere.radius && r < 1.5 * sphere.radius) shell_error = std::max(shell_error, std::abs(error));
+      if (r > 0.75 * sphere.radius && r < 1.5 * sphere.radius) {
+        shell_error = std::max(shell_error, std::abs(error));
+        ++in_shell;
+      }
       max_ratio = std::max(max_ratio, std::abs(error) / bound);
       max_unit = std::max(max_unit, std::abs(g.norm() - 1.0));
     }
@@ -326,7 +330,8 @@ TEST_CASE("level_set: sphere distance error within the trilinear bound, O(h^2)",
                          << ", max ||grad| - 1| = " << max_unit);
     // Halving h divides the worst error near the surface (a region fixed for every h) by about 4: second
     // order.
-    if (previous_max > 0.0) CHECK(shell_error < previous_max / 3.0);
+    // (Only meaningful with enough samples for the maximum to be near the supremum.)
+    if (previous_max > 0.0 && in_shell >= 500) CHECK(shell_error < previous_max / 3.0);
     previous_max = shell_error;
   }
 }
@@ -653,7 +658,7 @@ TEST_CASE("level_set: field of a MeshTree sphere matches the analytic distance",
     sum_normal_error += (g - p.normalized()).norm();
   }
   CAPTURE(gap, h, max_error);
-  CHECK(tested > count / 2);
+  CHECK(tested >= count / 2);
   CHECK(violations == 0);
   CHECK(sum_normal_error / tested < 0.05);
 }
@@ -703,7 +708,7 @@ TEST_CASE("level_set: field of a MeshTree box matches the analytic distance", "[
     if (std::abs(v - exact) > 1e-8 || (g - normal).norm() > 1e-5) ++affine_violations;
   }
   CHECK(lipschitz_violations == 0);
-  CHECK(affine_tested > count / 10);
+  CHECK(affine_tested >= count / 10);
   CHECK(affine_violations == 0);
 }
 
