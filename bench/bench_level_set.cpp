@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -71,12 +72,20 @@ int main() {
 
   // Every timing is the best of kReps runs: the machine is shared, and the minimum is the least disturbed.
   constexpr int kReps = 3;
-  const auto best_of = [](auto&& run) {
+  // Also the process CPU time of the fastest run: on a loaded machine the wall-clock speedup says little,
+  // but CPU(1 thread) / CPU(2 threads) still shows how much work the parallel build wastes.
+  double last_cpu = 0.0;
+  const auto best_of = [&last_cpu](auto&& run) {
     double best = INFINITY;
     for (int r = 0; r < kReps; ++r) {
+      const std::clock_t c0 = std::clock();
       const auto t0 = std::chrono::steady_clock::now();
       run();
-      best = std::min(best, Seconds(t0));
+      const double wall = Seconds(t0);
+      if (wall < best) {
+        best = wall;
+        last_cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      }
     }
     return best;
   };
@@ -84,8 +93,10 @@ int main() {
   std::vector<dishload::LevelSetField> fields;
   omp_set_num_threads(1);
   const double build1 = best_of([&] { fields.push_back(dishload::BuildLevelSet(exact, cube, config, fingerprint)); });
+  const double cpu1 = last_cpu;
   omp_set_num_threads(2);
   const double build2 = best_of([&] { fields.push_back(dishload::BuildLevelSet(exact, cube, config, fingerprint)); });
+  const double cpu2 = last_cpu;
   bool identical = true;
   for (const dishload::LevelSetField& f : fields) {
     identical = identical &&
@@ -186,6 +197,9 @@ int main() {
   std::printf("  %-44s %12.3f\n", "build, 2 threads [s]", build2);
   std::printf("  %-44s %12.2f\n", "speedup 2 vs 1 threads", build1 / build2);
   std::printf("  %-44s %12.2f\n", "load average before the builds (2 cores)", load_before);
+  std::printf("  %-44s %12.3f\n", "CPU time of the 1-thread build [s]", cpu1);
+  std::printf("  %-44s %12.3f\n", "CPU time of the 2-thread build [s]", cpu2);
+  std::printf("  %-44s %12.2f\n", "work efficiency CPU(1) / CPU(2)", cpu1 / cpu2);
   std::printf("  %-44s %12s\n", "1- and 2-thread grids bitwise identical", identical ? "yes" : "NO");
   std::printf("  %-44s %12.3f\n", "build, 2 threads, narrow band 5 h [s]", build_band2);
   std::printf("  %-44s %12.1f\n", "Value, 1 thread [ns/query]", ns_value);
@@ -209,11 +223,11 @@ int main() {
   }
   std::printf(
       "{\"bench\":\"level_set\",\"triangles\":%d,\"dims\":[%d,%d,%d],\"voxel_size_m\":%.6g,"
-      "\"build_s_1thread\":%.4f,\"build_s_2threads\":%.4f,\"speedup\":%.3f,\"load_average\":%.2f,\"threads_identical\":%s,"
+      "\"build_s_1thread\":%.4f,\"build_s_2threads\":%.4f,\"speedup\":%.3f,\"load_average\":%.2f,\"cpu_s_1thread\":%.4f,\"cpu_s_2threads\":%.4f,\"threads_identical\":%s,"
       "\"build_s_2threads_band5h\":%.4f,\"value_ns\":%.2f,\"value_and_gradient_ns\":%.2f,\"batch_2threads_ns\":%.2f,"
       "\"exact_signed_distance_ns\":%.2f,\"max_error_m\":%.4g,\"mean_error_m\":%.4g,\"p99_error_m\":%.4g,\"p999_error_m\":%.4g,\"max_error_off_handle_ends_m\":%.4g,"
       "\"file_bytes\":%.0f,\"save_ms\":%.2f,\"load_ms\":%.2f,\"sphere_max_error_m\":[",
-      mug.num_triangles(), d.x(), d.y(), d.z(), field.voxel_size(), build1, build2, build1 / build2, load_before,
+      mug.num_triangles(), d.x(), d.y(), d.z(), field.voxel_size(), build1, build2, build1 / build2, load_before, cpu1, cpu2,
       identical ? "true" : "false", build_band2, ns_value, ns_value_grad, ns_batch2, ns_exact, max_err,
       sum_err / n_exact, p99, p999, max_err_clean, file_bytes, save_ms, load_ms);
   for (std::size_t i = 0; i < sphere_rows.size(); ++i) {
