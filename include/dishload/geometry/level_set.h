@@ -95,7 +95,8 @@ class LevelSetField {
   /// Interpolated signed distance at p_MQ (metres); see the file comment for points outside the box.
   double Value(const Eigen::Vector3d& p_MQ) const;
   /// Gradient of Value at p_MQ, expressed in M. On a cell face, where the interpolant is only
-  /// continuous, the one-sided derivative of the cell with the larger index is returned.
+  /// continuous, the one-sided derivative of the cell with the larger index is returned (of the last cell
+  /// on the upper box face).
   Eigen::Vector3d Gradient(const Eigen::Vector3d& p_MQ) const;
   /// Value and gradient together (one cell look-up). `grad_M` must not be null.
   double ValueAndGradient(const Eigen::Vector3d& p_MQ, Eigen::Vector3d* grad_M) const;
