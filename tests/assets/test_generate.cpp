@@ -39,8 +39,17 @@ std::string Slurp(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
+// assets/robots/ holds hand-written URDFs (docs/robot.md), not generator output.
+std::set<std::string> GeneratedFiles(const fs::path& root) {
+  std::set<std::string> out;
+  for (const std::string& rel : RelativeFiles(root)) {
+    if (rel.rfind("robots/", 0) != 0) out.insert(rel);
+  }
+  return out;
+}
+
 void CheckSameTree(const fs::path& expected, const fs::path& actual) {
-  const std::set<std::string> a = RelativeFiles(expected), b = RelativeFiles(actual);
+  const std::set<std::string> a = GeneratedFiles(expected), b = GeneratedFiles(actual);
   CHECK(a == b);
   for (const std::string& rel : a) {
     CAPTURE(rel);

@@ -45,8 +45,8 @@ TEST_CASE("layering: no domain includes a domain above or beside it", "[core][la
       }
     }
   }
+  CHECK(violations == 0);  // first, so that the UNSCOPED_INFO lines above print with it
   CHECK(files > 0);
-  CHECK(violations == 0);
 }
 
 TEST_CASE("layering: no test name holds a semicolon, which CMake would split into two empty tests",
@@ -67,6 +67,6 @@ TEST_CASE("layering: no test name holds a semicolon, which CMake would split int
       }
     }
   }
+  CHECK(bad == 0);  // first, so that the UNSCOPED_INFO lines above print with it
   CHECK(names > 0);
-  CHECK(bad == 0);
 }

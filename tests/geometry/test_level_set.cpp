@@ -109,7 +109,7 @@ TEST_CASE("level_set: grid layout covers the padded bounds, centred", "[geometry
   CHECK(dims == Eigen::Vector3i(56, 19, 31));  // ceil(0.22 / .004) = 55, ceil(0.07/.004) = 18, ceil(.12/.004) = 30
 }
 
-TEST_CASE("level_set: raw samples, x fastest; cell faces take the larger cell", "[geometry][level_set]") {
+TEST_CASE("level_set: raw samples, x fastest, and cell faces take the larger cell", "[geometry][level_set]") {
   // psi = max(x - h, 0) + 10 y + 100 z on a 3 x 2 x 2 grid: slope 0 along x in cell 0, 1 in cell 1.
   const double h = 0.5;
   const Eigen::Vector3i dims(3, 2, 2);

@@ -185,7 +185,7 @@ TEST_CASE("placement: results do not depend on the thread count", "[sim][placeme
   }
 }
 
-TEST_CASE("placement: a cereal bowl mouth down over a peg of dishwasher 2's bowl row is stable",
+TEST_CASE("placement: a cereal bowl standing on its rim against dishwasher 2's bowl pegs is stable",
           "[sim][placement]") {
   const Rack upper = MakeDishwasher2().racks.at(1);
   REQUIRE(upper.name == "upper");
@@ -195,10 +195,16 @@ TEST_CASE("placement: a cereal bowl mouth down over a peg of dishwasher 2's bowl
   const PlacementValidator validator(cloud, {2400, 0.4, 0.0});
   const PlacementObject bowl{RigidShape::Create(LoadMesh(test::SourcePath("assets/objects/cereal_bowl.obj"))),
                              {2400, 0.4, 0.0}};
-  // Centred over the foot of peg 4: the peg stands up into the bowl and the rim rests on the floor grid.
-  const Eigen::Vector3d foot = bowls.CalcFoot(4);
-  const PlacementResult r = validator.Validate(bowl, {foot.x(), foot.y(), upper.floor_top_z},
-                                               CalcPlacingRotation(ItemClass::kBowl).toRotationMatrix());
+  // As bowls go into an upper rack: on edge between two pegs of the row (which lean 25 degrees towards +x),
+  // mouth towards the middle of the rack (-x), its back against the pegs. Mouth down over a peg instead,
+  // the 15 cm bowl cuts into the neighbouring pegs' tips: that start pose is blocked.
+  const Eigen::Vector3d between = 0.5 * (bowls.CalcFoot(3) + bowls.CalcFoot(4));
+  const Eigen::Matrix3d on_edge = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const PlacementResult r = validator.Validate(bowl, {0.16, between.y(), upper.floor_top_z}, on_edge);
   CAPTURE(ToString(r.reason), r.deviation, r.rotation_angle, r.translation);
   CHECK(r.valid);
+  const Eigen::Vector3d peg = bowls.CalcFoot(4);
+  const PlacementResult down = validator.Validate(bowl, {peg.x(), peg.y(), upper.floor_top_z},
+                                                  CalcPlacingRotation(ItemClass::kBowl).toRotationMatrix());
+  CHECK(down.reason == PlacementReason::kBlocked);
 }
