@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "dishload/core/error.h"
+#include "dishload/core/file_util.h"
 #include "dishload/core/random.h"
 #include "dishload/geometry/cloud_ops.h"
 #include "dishload/geometry/primitives.h"
@@ -394,16 +395,7 @@ void SaveWires(const std::string& path, const Rack& rack) {
     }
     os << "\n";
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw FileError(path, "cannot open for writing");
-    f << os.str();
-    if (!f) throw FileError(path, "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "cannot rename the temporary file: " + ec.message());
+  WriteFileAtomically(path, os.str());
 }
 
 std::vector<Wire> LoadWires(const std::string& path) {

@@ -13,6 +13,7 @@
 
 #include "dishload/assets/dishwasher.h"
 #include "dishload/core/error.h"
+#include "dishload/core/file_util.h"
 
 namespace dishload {
 
@@ -55,29 +56,6 @@ std::string Resolve(const std::string& base_file, const std::string& relative) {
   const fs::path p(relative);
   if (p.is_absolute()) return p.lexically_normal().string();
   return (fs::path(base_file).parent_path() / p).lexically_normal().string();
-}
-
-// The shortest %g form that reads back to exactly v (at most 17 significant digits).
-std::string Format(double v) {
-  char buf[64];
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw FileError(path, "cannot open for writing");
-    f << text;
-    if (!f) throw FileError(path, "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw FileError(path, "cannot rename the temporary file: " + ec.message());
 }
 
 }  // namespace
@@ -131,12 +109,12 @@ std::vector<ObjectInfo> LoadManifest(const std::string& path) {
     if (!(o.density > 0.0)) Fail(path, line, "density_kg_m3 must be positive, got " + v[4]);
     if (!(o.volume > 0.0)) Fail(path, line, "volume_m3 must be positive, got " + v[5]);
     if (std::abs(o.mass - o.density * o.volume) > 1e-6 * o.mass) {
-      Fail(path, line, "mass_kg " + v[6] + " is not density * volume = " + Format(o.density * o.volume));
+      Fail(path, line, "mass_kg " + v[6] + " is not density * volume = " + FormatRoundTrip(o.density * o.volume));
     }
     if (!(o.friction >= 0.0)) Fail(path, line, "friction must be >= 0, got " + v[7]);
     Eigen::Vector4d q;
     for (int k = 0; k < 4; ++k) q[k] = ParseNumber(path, line, std::string("place_q") + "wxyz"[k], v[8 + k]);
-    if (std::abs(q.norm() - 1.0) > 1e-6) Fail(path, line, "place_q is not a unit quaternion (norm " + Format(q.norm()) + ")");
+    if (std::abs(q.norm() - 1.0) > 1e-6) Fail(path, line, "place_q is not a unit quaternion (norm " + FormatRoundTrip(q.norm()) + ")");
     o.q_PO = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
     objects.push_back(std::move(o));
   }
@@ -152,11 +130,11 @@ void SaveManifest(const std::string& path, const std::vector<ObjectInfo>& object
   os << ManifestHeader() << "\n";
   for (const ObjectInfo& o : objects) {
     os << o.name << "," << ToString(o.item_class) << "," << o.material << "," << o.mesh_file << ","
-       << Format(o.density) << "," << Format(o.volume) << "," << Format(o.mass) << "," << Format(o.friction) << ","
-       << Format(o.q_PO.w()) << "," << Format(o.q_PO.x()) << "," << Format(o.q_PO.y()) << "," << Format(o.q_PO.z())
+       << FormatRoundTrip(o.density) << "," << FormatRoundTrip(o.volume) << "," << FormatRoundTrip(o.mass) << "," << FormatRoundTrip(o.friction) << ","
+       << FormatRoundTrip(o.q_PO.w()) << "," << FormatRoundTrip(o.q_PO.x()) << "," << FormatRoundTrip(o.q_PO.y()) << "," << FormatRoundTrip(o.q_PO.z())
        << "\n";
   }
-  WriteAtomically(path, os.str());
+  WriteFileAtomically(path, os.str());
 }
 
 Scene LoadScene(const std::string& path) {
