@@ -208,3 +208,31 @@ TEST_CASE("placement: a cereal bowl standing on its rim against dishwasher 2's b
                                                   CalcPlacingRotation(ItemClass::kBowl).toRotationMatrix());
   CHECK(down.reason == PlacementReason::kBlocked);
 }
+
+TEST_CASE("placement: random drops of the plate in dishwasher 1 all reach a verdict before the time cap",
+          "[sim][placement]") {
+  // A jittering contact set keeps a resting body moving faster than the rest threshold; every drop must end
+  // blocked, stable, deviated or gone, not by the time cap.
+  Dw1& s = Scene();
+  Pcg32 rng(test::TestSeed() + 17);
+  const int n = test::TestCount(48);
+  const auto R = DefaultOrientations(StandingInRow(s.rack.rows[0], 0.0));
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Matrix3d> orientations;
+  for (int i = 0; i < n; ++i) {
+    points.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), s.rack.floor_top_z);
+    orientations.push_back(R[i % 4]);
+  }
+  const auto results = s.validator.ValidateMany(s.plate, points, orientations);
+  int timeouts = 0, simulated = 0;
+  for (size_t i = 0; i < results.size(); ++i) {
+    simulated += results[i].reason != PlacementReason::kBlocked;
+    if (results[i].reason == PlacementReason::kTimeout) {
+      ++timeouts;
+      UNSCOPED_INFO("candidate " << i << " at " << points[i].transpose() << " timed out, deviation "
+                                 << results[i].deviation);
+    }
+  }
+  CHECK(timeouts == 0);
+  CHECK(simulated > 0);
+}

@@ -54,7 +54,7 @@ struct SimConfig {
   double max_correction_speed = 0.5;                ///< m/s cap on the split-impulse push-out
   double restitution_threshold = 0.05;              ///< m/s; slower impacts do not bounce
   double contact_cell = 0.01;                       ///< m; reduction grid cell in the body frame
-  int max_contacts_per_pair = 12;                   ///< after reduction (>= 1)
+  int max_contacts_per_pair = 32;                   ///< after reduction (>= 1); fewer makes resting bodies jitter
   double regularization = 1e-7;                     ///< relative constraint force mixing on the diagonal
   CombineRule friction_rule = CombineRule::kMax;    ///< how body and environment friction combine
   CombineRule restitution_rule = CombineRule::kMax;
