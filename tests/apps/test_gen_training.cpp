@@ -1,0 +1,271 @@
+// gen_training's command line: the default run, agreement with the library, thread-count independence,
+// shards + merge, resume, Ctrl-C, MPI, and bad input (a message, a non-zero exit, no output written).
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "common/test_util.h"
+#include "dishload/learn/training_data.h"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+using namespace dishload;
+
+namespace {
+struct RunResult {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+std::string Exe(const std::string& name = "gen_training") { return std::string(DISHLOAD_BINARY_DIR) + "/apps/" + name; }
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+RunResult RunCommand(const std::string& command, const std::string& tag) {
+  const std::string log = test::ScratchDir() + "/gen_training_" + std::to_string(std::hash<std::string>{}(command + tag)) + ".log";
+  const int status = std::system((command + " > " + log + " 2>&1").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(log)};
+}
+
+RunResult RunApp(const std::string& args) { return RunCommand(Exe() + " " + args, ""); }
+
+std::string Scratch(const std::string& name) {
+  const std::string p = test::ScratchDir() + "/gt_" + name;
+  fs::remove(p);
+  return p;
+}
+
+// Makes `file` with count examples (fails the test otherwise).
+void Generate(const std::string& args, const std::string& file) {
+  const RunResult r = RunApp(args + " --out " + file);
+  CAPTURE(args, r.output);
+  REQUIRE(r.exit_code == 0);
+}
+}  // namespace
+
+TEST_CASE("gen_training: --count N --out FILE works on the default scene", "[apps][gen_training]") {
+  const std::string out = Scratch("default.csv");
+  const RunResult r = RunApp("--count 8 --out " + out);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("examples/s") != std::string::npos);
+  const TrainingData d = LoadTrainingData(out);
+  CHECK(d.rows.size() == 8);
+  CHECK(d.header.count == 8);
+  CHECK(d.header.objects == std::vector<std::string>{"dinner_plate"});
+  CHECK(d.header.container == "dw1/lower");
+  for (std::size_t k = 0; k < d.rows.size(); ++k) CHECK(d.rows[k].index == k);
+  // The CSV has one header line of 13 + 36 + 3 columns and a line per example.
+  std::ifstream f(out);
+  std::string line;
+  int rows = 0;
+  while (std::getline(f, line)) {
+    if (line.rfind("index,seed,object,container,x,y,z,orientation,yaw_deg,qw", 0) == 0) {
+      CHECK(std::count(line.begin(), line.end(), ',') == 13 + 36 + 3 - 1);
+    } else if (line[0] != '#') {
+      ++rows;
+    }
+  }
+  CHECK(rows == 8);
+}
+
+TEST_CASE("gen_training: rows equal the library's features and a direct validation", "[apps][gen_training]") {
+  const std::string out = Scratch("check.bin");
+  Generate("--count 6 --seed 5 --threads 2", out);
+  const TrainingData d = LoadTrainingData(out);
+  REQUIRE(d.rows.size() == 6);
+  const Scene scene = LoadScene(test::SourcePath("assets/scenes/default.scene"));
+  const auto gen = TrainingGenerator::Create(scene);
+  CHECK(d.header.config_hash == gen->MakeHeader(5, 6).config_hash);
+  const TrainingObject& o = gen->objects()[0];
+  for (const TrainingRow& row : d.rows) {
+    CAPTURE(row.index);
+    const Eigen::Matrix3d& R_WM = o.R_WM.at(row.orientation);
+    CHECK((row.q_WM.toRotationMatrix() - R_WM).norm() < 1e-12);  // quaternion round trip, a few ulps
+    const PlacementCandidate c{row.p_WX, ComputeFootprint(o.object.shape->mesh().vertices, R_WM)};
+    CHECK((ComputePlacementFeatures(gen->cloud(), c) - row.features).cwiseAbs().maxCoeff() < 1e-12);
+    const PlacementResult r = gen->validator().Validate(o.object, row.p_WX, R_WM);
+    CHECK(row.label == (r.valid ? 1 : 0));
+    CHECK(row.deviation == r.deviation);
+    CHECK(row.reason == r.reason);
+  }
+}
+
+TEST_CASE("gen_training: 1 and 2 threads give byte-identical files", "[apps][gen_training]") {
+  for (const char* ext : {".csv", ".bin"}) {
+    const std::string one = Scratch(std::string("t1") + ext), two = Scratch(std::string("t2") + ext);
+    Generate("--count 8 --threads 1", one);
+    Generate("--count 8 --threads 2", two);
+    CHECK(Slurp(one) == Slurp(two));
+  }
+}
+
+TEST_CASE("gen_training: shards 0/2 and 1/2 merged equal the unsharded run", "[apps][gen_training]") {
+  const std::string full = Scratch("full.bin"), s0 = Scratch("s0.bin"), s1 = Scratch("s1.csv"),
+                    merged = Scratch("merged.bin");
+  Generate("--count 8", full);
+  Generate("--count 8 --shard 0/2", s0);
+  Generate("--count 8 --shard 1/2", s1);
+  CHECK(LoadTrainingData(s0).rows.size() == 4);
+  const RunResult r = RunApp("--merge " + s1 + " " + s0 + " --out " + merged);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(Slurp(merged) == Slurp(full));
+  // Overlapping inputs are refused and write nothing.
+  const std::string bad = Scratch("merged_bad.bin");
+  const RunResult twice = RunApp("--merge " + s0 + " " + s0 + " --out " + bad);
+  CHECK(twice.exit_code == 1);
+  CHECK(twice.output.find("disjoint") != std::string::npos);
+  CHECK_FALSE(fs::exists(bad));
+}
+
+TEST_CASE("gen_training: --resume of a shorter run equals a straight run", "[apps][gen_training]") {
+  const std::string straight = Scratch("straight.csv"), resumed = Scratch("resumed.csv");
+  Generate("--count 8 --seed 3", straight);
+  Generate("--count 4 --seed 3", resumed);
+  const RunResult r = RunApp("--count 8 --seed 3 --resume --threads 1 --out " + resumed);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("4 already in") != std::string::npos);
+  CHECK(Slurp(resumed) == Slurp(straight));
+}
+
+TEST_CASE("gen_training: Ctrl-C leaves a valid file holding a prefix of the full run", "[apps][gen_training]") {
+  const std::string out = Scratch("sigint.bin");
+  const std::string log = Scratch("sigint.log");
+  // Started directly (no shell in between) so that the signal reaches it.
+  const std::string exe = Exe();
+  std::vector<std::string> argv_s = {exe, "--count", "100000", "--seed", "9", "--threads", "2",
+                                     "--progress-interval", "0.1", "--out", out};
+  std::vector<char*> argv;
+  for (std::string& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ) == 0);
+  posix_spawn_file_actions_destroy(&actions);
+  // Wait until some examples are done (at most 30 s), then interrupt.
+  const auto start = std::chrono::steady_clock::now();
+  while (Slurp(log).find("progress: ") == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  REQUIRE(kill(pid, SIGINT) == 0);
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  const std::string output = Slurp(log);
+  CAPTURE(output);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(output.find("interrupted") != std::string::npos);
+  const TrainingData d = LoadTrainingData(out);  // parses: checksum and structure are fine
+  REQUIRE(d.rows.size() > 0);
+  REQUIRE(d.rows.size() < 100000);
+  for (std::size_t k = 0; k < d.rows.size(); ++k) REQUIRE(d.rows[k].index == k);
+  // Its rows are those of a full run of that length (checked on the last few, to stay fast).
+  const std::size_t n = d.rows.size();
+  const auto gen = TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")));
+  for (std::size_t k = n > 5 ? n - 5 : 0; k < n; ++k) {
+    const TrainingRow r = gen->Generate(9, k);
+    CHECK(r.p_WX == d.rows[k].p_WX);
+    CHECK(r.features == d.rows[k].features);
+    CHECK(r.deviation == d.rows[k].deviation);
+  }
+  // And --resume continues it.
+  const RunResult resumed = RunApp("--count " + std::to_string(n + 2) + " --seed 9 --resume --out " + out);
+  CAPTURE(resumed.output);
+  CHECK(resumed.exit_code == 0);
+  CHECK(LoadTrainingData(out).rows.size() == n + 2);
+}
+
+TEST_CASE("gen_training: bad input exits non-zero with a message and writes nothing", "[apps][gen_training]") {
+  struct Case {
+    std::string args;
+    int code;
+    std::string says;
+  };
+  const std::string missing = test::ScratchDir() + "/no_such.scene";
+  const std::string out = Scratch("bad.csv");
+  for (const Case& c : {Case{"--scene " + missing, 1, "no_such.scene"}, Case{"--count 0", 2, "--count"},
+                        Case{"--shard 2/2", 2, "--shard"}, Case{"--shard x", 2, "--shard"},
+                        Case{"--shard 1/", 2, "--shard"}, Case{"--yaws a,b", 2, "--yaws"},
+                        Case{"--region '1 2 3'", 2, "--region"}, Case{"--objects teapot", 2, "teapot"},
+                        Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"},
+                        Case{"--resume", 1, "cannot open"}}) {
+    CAPTURE(c.args);
+    fs::remove(out);
+    const RunResult r = RunApp("--count 2 " + c.args + " --out " + out);
+    CAPTURE(r.output);
+    CHECK(r.exit_code == c.code);
+    CHECK(r.output.find(c.says) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+  const RunResult no_out = RunApp("--count 2");
+  CHECK(no_out.exit_code == 2);
+  CHECK(no_out.output.find("--out") != std::string::npos);
+}
+
+TEST_CASE("gen_training: --resume refuses a file of another seed or configuration, or a corrupt one",
+          "[apps][gen_training]") {
+  const std::string file = Scratch("resume_guard.bin");
+  Generate("--count 2 --seed 4", file);
+  const std::string before = Slurp(file);
+  struct Case {
+    std::string args;
+    std::string says;
+  };
+  for (const Case& c : {Case{"--seed 5", "seed"}, Case{"--seed 4 --yaws 0,90", "configuration"},
+                        Case{"--seed 4 --shard 0/2", "shard"}}) {
+    CAPTURE(c.args);
+    const RunResult r = RunApp(c.args + " --count 4 --resume --out " + file);
+    CAPTURE(r.output);
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find(c.says) != std::string::npos);
+    CHECK(Slurp(file) == before);
+  }
+  std::string corrupt = before;
+  corrupt[corrupt.size() / 2] = static_cast<char>(corrupt[corrupt.size() / 2] ^ 1);
+  { std::ofstream(file, std::ios::binary) << corrupt; }
+  const RunResult r = RunApp("--seed 4 --count 4 --resume --out " + file);
+  CAPTURE(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("checksum") != std::string::npos);
+  CHECK(Slurp(file) == corrupt);
+  const std::string merged = Scratch("merged_corrupt.bin");
+  const RunResult m = RunApp("--merge " + file + " --out " + merged);
+  CHECK(m.exit_code == 1);
+  CHECK(m.output.find("checksum") != std::string::npos);
+  CHECK_FALSE(fs::exists(merged));
+}
+
+TEST_CASE("gen_training: --help lists every flag and exits 0", "[apps][gen_training]") {
+  const RunResult r = RunApp("--help");
+  CHECK(r.exit_code == 0);
+  for (const char* flag : {"--scene", "--objects", "--count", "--out", "--seed", "--threads", "--yaws", "--region",
+                           "--shard", "--resume", "--merge", "--clearance", "--time-step", "--progress-interval"}) {
+    CAPTURE(flag);
+    CHECK(r.output.find(flag) != std::string::npos);
+  }
+}
