@@ -260,6 +260,42 @@ TEST_CASE("gen_training: --resume refuses a file of another seed or configuratio
   CHECK_FALSE(fs::exists(merged));
 }
 
+TEST_CASE("gen_training: mpirun -np 2 splits the work and rank 0 writes the unsharded file", "[apps][gen_training]") {
+#ifndef DISHLOAD_HAVE_GEN_TRAINING_MPI
+  WARN("skipped: gen_training_mpi is not built (MPI's C++ bindings were not found at configure time)");
+  return;
+#else
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0) {
+    WARN("skipped: mpirun is not on PATH");
+    return;
+  }
+  const std::string single = Scratch("mpi_single.bin"), mpi = Scratch("mpi.bin"), mpi_csv = Scratch("mpi.csv");
+  Generate("--count 8 --seed 2", single);
+  const std::string mpirun = "mpirun --allow-run-as-root --oversubscribe -np 2 " + Exe("gen_training_mpi");
+  const RunResult r = RunCommand(mpirun + " --count 8 --seed 2 --threads 1 --out " + mpi, "mpi");
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("on 2 rank(s)") != std::string::npos);
+  CHECK(Slurp(mpi) == Slurp(single));
+  // Resume under MPI: a 4-example file continued to 8 by two ranks equals the straight run.
+  Generate("--count 4 --seed 2", mpi_csv);
+  const RunResult resumed = RunCommand(mpirun + " --count 8 --seed 2 --threads 1 --resume --out " + mpi_csv, "mpir");
+  CAPTURE(resumed.output);
+  REQUIRE(resumed.exit_code == 0);
+  const std::string single_csv = Scratch("mpi_single.csv");
+  Generate("--count 8 --seed 2", single_csv);
+  CHECK(Slurp(mpi_csv) == Slurp(single_csv));
+  // A failure on the ranks is a non-zero exit with the message, and no file.
+  const std::string bad = Scratch("mpi_bad.bin");
+  const RunResult failed =
+      RunCommand(mpirun + " --scene " + test::ScratchDir() + "/no_such.scene --count 8 --out " + bad, "mpibad");
+  CAPTURE(failed.output);
+  CHECK(failed.exit_code != 0);
+  CHECK(failed.output.find("no_such.scene") != std::string::npos);
+  CHECK_FALSE(fs::exists(bad));
+#endif
+}
+
 TEST_CASE("gen_training: --help lists every flag and exits 0", "[apps][gen_training]") {
   const RunResult r = RunApp("--help");
   CHECK(r.exit_code == 0);
