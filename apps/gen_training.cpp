@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -352,9 +353,16 @@ int Main(int argc, char** argv) {
             [](const TrainingRow& a, const TrainingRow& b) { return a.index < b.index; });
   SaveTrainingData(out, result, TrainingFormatForPath(out));
   int positives = 0;
-  for (const TrainingRow& r : result.rows) positives += r.label;
+  std::map<std::string, int> reasons;
+  for (const TrainingRow& r : result.rows) {
+    positives += r.label;
+    ++reasons[ToString(r.reason)];
+  }
   std::printf("wrote %s: %zu examples (%d valid), %zu new in %.2f s, %.1f examples/s\n", out.c_str(),
               result.rows.size(), positives, prefix, elapsed, elapsed > 0 ? static_cast<double>(prefix) / elapsed : 0.0);
+  std::printf("outcomes:");
+  for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
+  std::printf("  (blocked: the object would cut into the rack at its release pose)\n");
   if (stopped || prefix < missing.size()) {
     std::printf("interrupted: %zu of %zu examples are missing; run again with --resume to continue\n",
                 missing.size() - prefix, missing.size());

@@ -109,6 +109,19 @@ TEST_CASE("gen_training: rows equal the library's features and a direct validati
   }
 }
 
+TEST_CASE("gen_training: --objects and --yaws choose the objects and the orientation set", "[apps][gen_training]") {
+  const std::string out = Scratch("objects.csv");
+  Generate("--count 6 --objects dinner_plate,saucer --yaws 0,90", out);
+  const TrainingData d = LoadTrainingData(out);
+  REQUIRE(d.rows.size() == 6);
+  CHECK(d.header.objects == std::vector<std::string>{"dinner_plate", "saucer"});
+  CHECK(d.header.yaw_deg == std::vector<double>{0.0, 90.0});
+  for (const TrainingRow& r : d.rows) {
+    CHECK(r.object == r.index % 2);
+    CHECK(r.orientation < 2u);
+  }
+}
+
 TEST_CASE("gen_training: 1 and 2 threads give byte-identical files", "[apps][gen_training]") {
   for (const char* ext : {".csv", ".bin"}) {
     const std::string one = Scratch(std::string("t1") + ext), two = Scratch(std::string("t2") + ext);
