@@ -5,7 +5,7 @@
 // row per example (schema: include/dishload/learn/training_data.h), as CSV or, for a path ending in .bin,
 // the binary format. Example i depends on (--seed, i) only, so the output is the same for any --threads,
 // and --shard k/N runs (a batch array job) merged with --merge give the unsharded file byte for byte.
-// Ctrl-C stops after the examples in flight and writes the finished prefix (a valid file; exit 130);
+// Ctrl-C (or SIGTERM) stops after the examples in flight and writes the finished prefix (a valid file; exit 130);
 // --resume continues such a file. Built with DISHLOAD_WITH_MPI (gen_training_mpi), `mpirun -np N` splits the
 // indices over ranks (i-th missing index to rank i % N) and rank 0 writes the file.
 #include <unistd.h>
@@ -321,12 +321,14 @@ int Main(int argc, char** argv) {
     std::printf("gen_training: %s (%s, %d cloud points), %zu object(s), %zu yaw(s), seed %llu, shard %u/%u\n",
                 scene.path.c_str(), header.container.c_str(), gen->cloud().size(), gen->objects().size(),
                 options.yaw_deg.size(), static_cast<unsigned long long>(seed), shard_index, shard_count);
-    std::printf("generating %zu examples (%zu already in %s) on %d rank(s) x %d thread(s)\n", missing.size(),
-                existing.rows.size(), out.c_str(), size, threads);
+    std::printf("generating %zu examples (%zu already in %s) on %d rank(s) x %d thread(s)%s\n", missing.size(),
+                existing.rows.size(), out.c_str(), size, threads, size > 1 ? "; progress shows rank 0's part" : "");
     std::fflush(stdout);
   }
 
+  // Ctrl-C, and the SIGTERM a batch scheduler sends before it kills a job at its time limit.
   std::signal(SIGINT, OnSigint);
+  std::signal(SIGTERM, OnSigint);
   Progress progress(mine.size(), cl.GetDouble("progress-interval"), root && !cl.GetFlag("quiet"));
   const auto results = RunExamples(*gen, seed, mine, threads, &progress);
   const double elapsed = progress.elapsed();

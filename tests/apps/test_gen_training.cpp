@@ -161,9 +161,12 @@ TEST_CASE("gen_training: --resume of a shorter run equals a straight run", "[app
   CHECK(Slurp(resumed) == Slurp(straight));
 }
 
-TEST_CASE("gen_training: Ctrl-C leaves a valid file holding a prefix of the full run", "[apps][gen_training]") {
-  const std::string out = Scratch("sigint.bin");
-  const std::string log = Scratch("sigint.log");
+TEST_CASE("gen_training: Ctrl-C (or SIGTERM) leaves a valid file holding a prefix of the full run",
+          "[apps][gen_training]") {
+  const int sig = GENERATE(SIGINT, SIGTERM);
+  CAPTURE(sig);
+  const std::string out = Scratch("sig" + std::to_string(sig) + ".bin");
+  const std::string log = Scratch("sig" + std::to_string(sig) + ".log");
   // Started directly (no shell in between) so that the signal reaches it.
   const std::string exe = Exe();
   std::vector<std::string> argv_s = {exe, "--count", "100000", "--seed", "9", "--threads", "2",
@@ -185,7 +188,7 @@ TEST_CASE("gen_training: Ctrl-C leaves a valid file holding a prefix of the full
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  REQUIRE(kill(pid, SIGINT) == 0);
+  REQUIRE(kill(pid, sig) == 0);
   int status = 0;
   REQUIRE(waitpid(pid, &status, 0) == pid);
   const std::string output = Slurp(log);
