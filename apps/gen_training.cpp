@@ -148,10 +148,11 @@ class Progress {
 };
 
 // Generates the examples `todo` (increasing indices) on OpenMP threads. Returns one entry per todo index,
-// empty where the example was not done (stopped by Ctrl-C).
+// empty where the example was not done (stopped by Ctrl-C, or after an example failed: then `error` says
+// which and why, and the others stop as after Ctrl-C).
 std::vector<std::optional<TrainingRow>> RunExamples(const TrainingGenerator& gen, std::uint64_t seed,
                                                     const std::vector<std::uint64_t>& todo, int threads,
-                                                    Progress* progress) {
+                                                    Progress* progress, std::string* error_out) {
   std::vector<std::optional<TrainingRow>> rows(todo.size());
   const long long n = static_cast<long long>(todo.size());
   std::string error;
@@ -168,7 +169,7 @@ std::vector<std::optional<TrainingRow>> RunExamples(const TrainingGenerator& gen
     progress->Done();
   }
   progress->Finish();
-  if (!error.empty()) throw Error(error);
+  *error_out = error;
   return rows;
 }
 
@@ -330,19 +331,32 @@ int Main(int argc, char** argv) {
   std::signal(SIGINT, OnSigint);
   std::signal(SIGTERM, OnSigint);
   Progress progress(mine.size(), cl.GetDouble("progress-interval"), root && !cl.GetFlag("quiet"));
-  const auto results = RunExamples(*gen, seed, mine, threads, &progress);
+  std::string error;
+  const auto results = RunExamples(*gen, seed, mine, threads, &progress, &error);
   const double elapsed = progress.elapsed();
   std::vector<TrainingRow> done;
   for (const auto& r : results) {
     if (r) done.push_back(*r);
   }
 #ifdef DISHLOAD_WITH_MPI
-  int stopped_local = g_stop.load() ? 1 : 0, stopped_any = 0;
-  MPI_Allreduce(&stopped_local, &stopped_any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  int flags_local[2] = {g_stop.load() ? 1 : 0, error.empty() ? 0 : 1}, flags_any[2] = {0, 0};
+  MPI_Allreduce(flags_local, flags_any, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   done = GatherRows(header, done);
-  const bool stopped = stopped_any != 0;
+  const bool stopped = flags_any[0] != 0;
+  const bool failed_elsewhere = flags_any[1] != 0 && error.empty();
+  // Rank 0 writes first; a failing rank reports (and aborts the job) only after that.
+  struct BarrierAtExit {
+    ~BarrierAtExit() { MPI_Barrier(MPI_COMM_WORLD); }
+  };
+  if (!root) {
+    BarrierAtExit{};
+    if (!error.empty()) throw Error(error);
+    return 0;
+  }
+  BarrierAtExit barrier_after_write;
 #else
   const bool stopped = g_stop.load();
+  const bool failed_elsewhere = false;
 #endif
   if (!root) return 0;
   // Keep the finished prefix of `missing` (in index order), so that an interrupted file is always a prefix.
@@ -365,6 +379,8 @@ int Main(int argc, char** argv) {
   std::printf("outcomes:");
   for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
   std::printf("  (blocked: the object would cut into the rack at its release pose)\n");
+  if (!error.empty()) throw Error(error + " (the examples before it are written; --resume retries it)");
+  if (failed_elsewhere) throw Error("an example failed on another rank (its message is above)");
   if (stopped || prefix < missing.size()) {
     std::printf("interrupted: %zu of %zu examples are missing; run again with --resume to continue\n",
                 missing.size() - prefix, missing.size());
