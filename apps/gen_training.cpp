@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -150,27 +151,55 @@ class Progress {
 // Generates the examples `todo` (increasing indices) on OpenMP threads. Returns one entry per todo index,
 // empty where the example was not done (stopped by Ctrl-C, or after an example failed: then `error` says
 // which and why, and the others stop as after Ctrl-C).
-std::vector<std::optional<TrainingRow>> RunExamples(const TrainingGenerator& gen, std::uint64_t seed,
-                                                    const std::vector<std::uint64_t>& todo, int threads,
-                                                    Progress* progress, std::string* error_out) {
+std::vector<std::optional<TrainingRow>> RunExamples(
+    const TrainingGenerator& gen, std::uint64_t seed, const std::vector<std::uint64_t>& todo, int threads,
+    Progress* progress, std::string* error_out, double checkpoint_interval,
+    const std::function<void(const std::vector<std::optional<TrainingRow>>&, std::size_t)>& checkpoint) {
   std::vector<std::optional<TrainingRow>> rows(todo.size());
-  const long long n = static_cast<long long>(todo.size());
+  const std::size_t n = todo.size();
   std::string error;
+  // Chunks, so that a checkpoint (the finished rows[0, end)) can be written between them.
+  const std::size_t chunk = checkpoint ? std::max<std::size_t>(64, 16 * static_cast<std::size_t>(threads)) : n;
+  double last_checkpoint = omp_get_wtime();
+  for (std::size_t begin = 0; begin < n && !g_stop.load(); begin += chunk) {
+    const long long first = static_cast<long long>(begin);
+    const long long end = static_cast<long long>(std::min(n, begin + chunk));
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (long long j = 0; j < n; ++j) {
-    if (g_stop.load()) continue;
-    try {
-      rows[j] = gen.Generate(seed, todo[j]);
-    } catch (const std::exception& e) {
+    for (long long j = first; j < end; ++j) {
+      if (g_stop.load()) continue;
+      try {
+        rows[j] = gen.Generate(seed, todo[j]);
+      } catch (const std::exception& e) {
 #pragma omp critical(gen_training_error)
-      if (error.empty()) error = "example " + std::to_string(todo[j]) + ": " + e.what();
-      g_stop.store(true);
+        if (error.empty()) error = "example " + std::to_string(todo[j]) + ": " + e.what();
+        g_stop.store(true);
+      }
+      progress->Done();
     }
-    progress->Done();
+    if (checkpoint && !g_stop.load() && static_cast<std::size_t>(end) < n &&
+        omp_get_wtime() - last_checkpoint >= checkpoint_interval) {
+      checkpoint(rows, static_cast<std::size_t>(end));
+      last_checkpoint = omp_get_wtime();
+    }
   }
   progress->Finish();
   *error_out = error;
   return rows;
+}
+
+// `existing` plus the finished prefix of `missing` (in index order) among `done`, so that an interrupted
+// file always holds a prefix of the missing examples. *prefix: how many were added.
+TrainingData WithFinishedPrefix(const TrainingData& existing, const std::vector<std::uint64_t>& missing,
+                                std::vector<TrainingRow> done, std::size_t* prefix) {
+  std::sort(done.begin(), done.end(), [](const TrainingRow& a, const TrainingRow& b) { return a.index < b.index; });
+  std::size_t k = 0;
+  while (k < missing.size() && k < done.size() && done[k].index == missing[k]) ++k;
+  TrainingData result = existing;
+  result.rows.insert(result.rows.end(), done.begin(), done.begin() + static_cast<std::ptrdiff_t>(k));
+  std::sort(result.rows.begin(), result.rows.end(),
+            [](const TrainingRow& a, const TrainingRow& b) { return a.index < b.index; });
+  *prefix = k;
+  return result;
 }
 
 int Merge(const std::vector<std::string>& inputs, const std::string& out) {
@@ -249,6 +278,8 @@ int Main(int argc, char** argv) {
   cl.AddFlag("resume", "continue --out: keep its rows (same seed and configuration) and add the missing ones");
   cl.AddDouble("clearance", ValidatorConfig{}.clearance, "release height above the placing point, m");
   cl.AddDouble("time-step", SimConfig{}.time_step, "simulation time step, s");
+  cl.AddDouble("checkpoint", 60.0, "seconds between writes of the finished prefix to --out (0: only at the end; "
+               "not under MPI)");
   cl.AddDouble("progress-interval", 0.0, "seconds between progress updates (0: 0.2 on a terminal, 5 otherwise)");
   cl.AddFlag("quiet", "no progress output");
   if (!cl.Parse(static_cast<int>(args.size()), args.data())) return 0;
@@ -261,6 +292,7 @@ int Main(int argc, char** argv) {
   const long long threads_flag = cl.GetInt("threads");
   if (threads_flag < 0 || threads_flag > 1024) throw cli::UsageError("--threads must be in [0, 1024]");
   const int threads = threads_flag > 0 ? static_cast<int>(threads_flag) : omp_get_max_threads();
+  if (cl.GetDouble("checkpoint") < 0) throw cli::UsageError("--checkpoint must be >= 0 seconds");
   const long long seed_flag = cl.GetInt("seed");
   if (seed_flag < 0) throw cli::UsageError("--seed must be >= 0");
   const auto seed = static_cast<std::uint64_t>(seed_flag);
@@ -332,7 +364,24 @@ int Main(int argc, char** argv) {
   std::signal(SIGTERM, OnSigint);
   Progress progress(mine.size(), cl.GetDouble("progress-interval"), root && !cl.GetFlag("quiet"));
   std::string error;
-  const auto results = RunExamples(*gen, seed, mine, threads, &progress, &error);
+  // Checkpoints (single process only: under MPI the rows live on the ranks until the end).
+  const double checkpoint_interval = cl.GetDouble("checkpoint");
+  std::function<void(const std::vector<std::optional<TrainingRow>>&, std::size_t)> checkpoint;
+  if (checkpoint_interval > 0 && size == 1) {
+    checkpoint = [&](const std::vector<std::optional<TrainingRow>>& rows, std::size_t end) {
+      std::vector<TrainingRow> finished;
+      for (std::size_t j = 0; j < end; ++j) finished.push_back(*rows[j]);
+      std::size_t added = 0;
+      SaveTrainingData(out, WithFinishedPrefix(existing, missing, std::move(finished), &added),
+                       TrainingFormatForPath(out));
+      if (!cl.GetFlag("quiet") && isatty(STDERR_FILENO) == 0) {
+        std::printf("checkpoint: %zu examples in %s\n", existing.rows.size() + added, out.c_str());
+        std::fflush(stdout);
+      }
+    };
+  }
+  const auto results =
+      RunExamples(*gen, seed, mine, threads, &progress, &error, checkpoint_interval, checkpoint);
   const double elapsed = progress.elapsed();
   std::vector<TrainingRow> done;
   for (const auto& r : results) {
@@ -359,14 +408,8 @@ int Main(int argc, char** argv) {
   const bool failed_elsewhere = false;
 #endif
   if (!root) return 0;
-  // Keep the finished prefix of `missing` (in index order), so that an interrupted file is always a prefix.
-  std::sort(done.begin(), done.end(), [](const TrainingRow& a, const TrainingRow& b) { return a.index < b.index; });
   std::size_t prefix = 0;
-  while (prefix < missing.size() && prefix < done.size() && done[prefix].index == missing[prefix]) ++prefix;
-  TrainingData result = existing;
-  result.rows.insert(result.rows.end(), done.begin(), done.begin() + static_cast<std::ptrdiff_t>(prefix));
-  std::sort(result.rows.begin(), result.rows.end(),
-            [](const TrainingRow& a, const TrainingRow& b) { return a.index < b.index; });
+  const TrainingData result = WithFinishedPrefix(existing, missing, std::move(done), &prefix);
   SaveTrainingData(out, result, TrainingFormatForPath(out));
   int positives = 0;
   std::map<std::string, int> reasons;

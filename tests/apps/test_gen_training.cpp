@@ -59,6 +59,32 @@ void Generate(const std::string& args, const std::string& file) {
   CAPTURE(args, r.output);
   REQUIRE(r.exit_code == 0);
 }
+// Starts gen_training with `args` (no shell), stdout and stderr to `log`; returns its pid.
+pid_t Spawn(std::vector<std::string> args, const std::string& log) {
+  std::string exe = Exe();
+  args.insert(args.begin(), exe);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  REQUIRE(rc == 0);
+  return pid;
+}
+
+// Waits (at most 30 s) until `log` contains `text`.
+void WaitFor(const std::string& log, const std::string& text) {
+  const auto start = std::chrono::steady_clock::now();
+  while (Slurp(log).find(text) == std::string::npos &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
 }  // namespace
 
 TEST_CASE("gen_training: --count N --out FILE works on the default scene", "[apps][gen_training]") {
@@ -168,25 +194,10 @@ TEST_CASE("gen_training: Ctrl-C (or SIGTERM) leaves a valid file holding a prefi
   const std::string out = Scratch("sig" + std::to_string(sig) + ".bin");
   const std::string log = Scratch("sig" + std::to_string(sig) + ".log");
   // Started directly (no shell in between) so that the signal reaches it.
-  const std::string exe = Exe();
-  std::vector<std::string> argv_s = {exe, "--count", "100000", "--seed", "9", "--threads", "2",
-                                     "--progress-interval", "0.1", "--out", out};
-  std::vector<char*> argv;
-  for (std::string& s : argv_s) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  REQUIRE(posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ) == 0);
-  posix_spawn_file_actions_destroy(&actions);
-  // Wait until some examples are done (at most 30 s), then interrupt.
-  const auto start = std::chrono::steady_clock::now();
-  while (Slurp(log).find("progress: ") == std::string::npos &&
-         std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  const pid_t pid = Spawn({"--count", "100000", "--seed", "9", "--threads", "2", "--progress-interval", "0.1",
+                           "--out", out}, log);
+  // Wait until some examples are done, then interrupt.
+  WaitFor(log, "progress: ");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   REQUIRE(kill(pid, sig) == 0);
   int status = 0;
@@ -216,6 +227,24 @@ TEST_CASE("gen_training: Ctrl-C (or SIGTERM) leaves a valid file holding a prefi
   CHECK(LoadTrainingData(out).rows.size() == n + 2);
 }
 
+TEST_CASE("gen_training: checkpoints keep a valid prefix when the process is killed outright", "[apps][gen_training]") {
+  const std::string out = Scratch("checkpoint.csv"), log = Scratch("checkpoint.log");
+  const pid_t pid = Spawn({"--count", "100000", "--seed", "6", "--checkpoint", "0.2", "--out", out}, log);
+  WaitFor(log, "checkpoint: ");
+  REQUIRE(kill(pid, SIGKILL) == 0);
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  CAPTURE(Slurp(log));
+  REQUIRE(fs::exists(out));
+  const TrainingData d = LoadTrainingData(out);
+  REQUIRE(d.rows.size() > 0);
+  for (std::size_t k = 0; k < d.rows.size(); ++k) REQUIRE(d.rows[k].index == k);
+  const auto gen = TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")));
+  const TrainingRow last = gen->Generate(6, d.rows.back().index);
+  CHECK(last.features == d.rows.back().features);
+  CHECK(last.deviation == d.rows.back().deviation);
+}
+
 TEST_CASE("gen_training: bad input exits non-zero with a message and writes nothing", "[apps][gen_training]") {
   struct Case {
     std::string args;
@@ -228,7 +257,7 @@ TEST_CASE("gen_training: bad input exits non-zero with a message and writes noth
                         Case{"--shard 2/2", 2, "--shard"}, Case{"--shard x", 2, "--shard"},
                         Case{"--shard 1/", 2, "--shard"}, Case{"--yaws a,b", 2, "--yaws"},
                         Case{"--region '1 2 3'", 2, "--region"}, Case{"--objects teapot", 2, "teapot"},
-                        Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"},
+                        Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"}, Case{"--checkpoint -1", 2, "--checkpoint"},
                         Case{"--resume", 1, "cannot open"}}) {
     CAPTURE(c.args);
     fs::remove(out);
@@ -316,7 +345,7 @@ TEST_CASE("gen_training: --help lists every flag and exits 0", "[apps][gen_train
   const RunResult r = RunApp("--help");
   CHECK(r.exit_code == 0);
   for (const char* flag : {"--scene", "--objects", "--count", "--out", "--seed", "--threads", "--yaws", "--region",
-                           "--shard", "--resume", "--merge", "--clearance", "--time-step", "--progress-interval"}) {
+                           "--shard", "--resume", "--merge", "--checkpoint", "--clearance", "--time-step", "--progress-interval"}) {
     CAPTURE(flag);
     CHECK(r.output.find(flag) != std::string::npos);
   }
