@@ -288,7 +288,7 @@ int Main(int argc, char** argv) {
   const std::string out = cl.GetString("out");
   if (out.empty()) throw cli::UsageError("--out is required");
   const long long count = cl.GetInt("count");
-  if (count < 1 || count > 100000000) throw cli::UsageError("--count must be in [1, 1e8], got " + std::to_string(count));
+  if (count < 1 || count > 10000000) throw cli::UsageError("--count must be in [1, 1e7], got " + std::to_string(count));
   const long long threads_flag = cl.GetInt("threads");
   if (threads_flag < 0 || threads_flag > 1024) throw cli::UsageError("--threads must be in [0, 1024]");
   const int threads = threads_flag > 0 ? static_cast<int>(threads_flag) : omp_get_max_threads();
