@@ -316,7 +316,8 @@ int Main(int argc, char** argv) {
     std::istringstream is(cl.GetString("objects"));
     std::string name;
     while (std::getline(is, name, ',')) {
-      const auto it = std::find_if(manifest.begin(), manifest.end(), [&](const ObjectInfo& o) { return o.name == name; });
+      const auto it =
+          std::find_if(manifest.begin(), manifest.end(), [&](const ObjectInfo& o) { return o.name == name; });
       if (it == manifest.end()) throw cli::UsageError("--objects: '" + name + "' is not in " + scene.manifest_path);
       scene.objects.push_back(*it);
     }
@@ -418,7 +419,8 @@ int Main(int argc, char** argv) {
     ++reasons[ToString(r.reason)];
   }
   std::printf("wrote %s: %zu examples (%d valid), %zu new in %.2f s, %.1f examples/s\n", out.c_str(),
-              result.rows.size(), positives, prefix, elapsed, elapsed > 0 ? static_cast<double>(prefix) / elapsed : 0.0);
+              result.rows.size(), positives, prefix, elapsed,
+              elapsed > 0 ? static_cast<double>(prefix) / elapsed : 0.0);
   std::printf("outcomes:");
   for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
   std::printf("  (blocked: the object would cut into the rack at its release pose)\n");

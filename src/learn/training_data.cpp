@@ -82,14 +82,14 @@ class Reader {
   std::uint32_t U32(const char* what) {
     Need(4, what);
     std::uint32_t v = 0;
-    for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes_[pos_ + k])) << (8 * k);
+    for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(Byte(pos_ + k)) << (8 * k);
     pos_ += 4;
     return v;
   }
   std::uint64_t U64(const char* what) {
     Need(8, what);
     std::uint64_t v = 0;
-    for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + k])) << (8 * k);
+    for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(Byte(pos_ + k)) << (8 * k);
     pos_ += 8;
     return v;
   }
@@ -104,6 +104,7 @@ class Reader {
   std::size_t remaining() const { return bytes_.size() - pos_; }
 
  private:
+  unsigned char Byte(std::size_t i) const { return static_cast<unsigned char>(bytes_[i]); }
   const std::string& bytes_;
   const std::string& path_;
   std::size_t pos_{0};
@@ -424,7 +425,9 @@ TrainingData ParseCsv(const std::string& text, const std::string& path) {
                                 ParseCsvNumber(f[11], path, line_no), ParseCsvNumber(f[12], path, line_no));
     for (int k = 0; k < kNumPlacementFeatures; ++k) r.features[k] = ParseCsvNumber(f[13 + k], path, line_no);
     const std::size_t t = 13 + kNumPlacementFeatures;
-    if (f[t] != "0" && f[t] != "1") throw FileError(path, "line " + std::to_string(line_no) + ": bad label '" + f[t] + "'");
+    if (f[t] != "0" && f[t] != "1") {
+      throw FileError(path, "line " + std::to_string(line_no) + ": bad label '" + f[t] + "'");
+    }
     r.label = f[t] == "1" ? 1 : 0;
     r.deviation = ParseCsvNumber(f[t + 1], path, line_no);
     r.reason = ParseReason(f[t + 2], path, line_no);
@@ -632,7 +635,8 @@ TrainingRow TrainingGenerator::Generate(std::uint64_t seed, std::uint64_t index)
   r.orientation = s.orientation;
   r.p_WX = s.p_WX;
   r.q_WM = Eigen::Quaterniond(R_WM);
-  const PlacementCandidate candidate{s.p_WX, ComputeFootprint(o.object.shape->mesh().vertices, R_WM, options_.features)};
+  const PlacementCandidate candidate{s.p_WX,
+                                     ComputeFootprint(o.object.shape->mesh().vertices, R_WM, options_.features)};
   r.features = ComputePlacementFeatures(*grid_, candidate, options_.features);
   const PlacementResult result = validator_->Validate(o.object, s.p_WX, R_WM);
   r.label = result.valid ? 1 : 0;

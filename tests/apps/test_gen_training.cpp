@@ -40,7 +40,8 @@ std::string Slurp(const std::string& path) {
 }
 
 RunResult RunCommand(const std::string& command, const std::string& tag) {
-  const std::string log = test::ScratchDir() + "/gen_training_" + std::to_string(std::hash<std::string>{}(command + tag)) + ".log";
+  const std::string log =
+      test::ScratchDir() + "/gen_training_" + std::to_string(std::hash<std::string>{}(command + tag)) + ".log";
   const int status = std::system((command + " > " + log + " 2>&1").c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(log)};
 }
@@ -257,7 +258,8 @@ TEST_CASE("gen_training: bad input exits non-zero with a message and writes noth
                         Case{"--shard 2/2", 2, "--shard"}, Case{"--shard x", 2, "--shard"},
                         Case{"--shard 1/", 2, "--shard"}, Case{"--yaws a,b", 2, "--yaws"},
                         Case{"--region '1 2 3'", 2, "--region"}, Case{"--objects teapot", 2, "teapot"},
-                        Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"}, Case{"--checkpoint -1", 2, "--checkpoint"},
+                        Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"},
+                        Case{"--checkpoint -1", 2, "--checkpoint"},
                         Case{"--resume", 1, "cannot open"}}) {
     CAPTURE(c.args);
     fs::remove(out);
@@ -345,7 +347,8 @@ TEST_CASE("gen_training: --help lists every flag and exits 0", "[apps][gen_train
   const RunResult r = RunApp("--help");
   CHECK(r.exit_code == 0);
   for (const char* flag : {"--scene", "--objects", "--count", "--out", "--seed", "--threads", "--yaws", "--region",
-                           "--shard", "--resume", "--merge", "--checkpoint", "--clearance", "--time-step", "--progress-interval"}) {
+                           "--shard", "--resume", "--merge", "--checkpoint", "--clearance", "--time-step",
+                           "--progress-interval"}) {
     CAPTURE(flag);
     CHECK(r.output.find(flag) != std::string::npos);
   }

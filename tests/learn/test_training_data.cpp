@@ -163,7 +163,8 @@ TEST_CASE("training_data: corrupt or truncated files are refused with a message"
   says(csv.substr(0, csv.size() - 30), "fields");
   says("hello\n", "not a dishload training file");
   std::string bad_hash = csv;
-  bad_hash.replace(bad_hash.find("config_hash = ") + 14, 1, bad_hash[bad_hash.find("config_hash = ") + 14] == '0' ? "1" : "0");
+  const std::size_t digit = bad_hash.find("config_hash = ") + 14;
+  bad_hash[digit] = bad_hash[digit] == '0' ? '1' : '0';
   says(bad_hash, "config_hash");
 }
 
