@@ -421,6 +421,10 @@ TrainingData ParseCsv(const std::string& text, const std::string& path) {
     r.object = obj->second;
     for (int k = 0; k < 3; ++k) r.p_WX[k] = ParseCsvNumber(f[4 + k], path, line_no);
     r.orientation = static_cast<std::uint32_t>(ParseCsvUint(f[7], path, line_no));
+    if (r.orientation >= h.yaw_deg.size() || ParseCsvNumber(f[8], path, line_no) != h.yaw_deg[r.orientation]) {
+      throw FileError(path, "line " + std::to_string(line_no) + ": orientation " + f[7] + " with yaw " + f[8] +
+                                " does not match the configured yaws");
+    }
     r.q_WM = Eigen::Quaterniond(ParseCsvNumber(f[9], path, line_no), ParseCsvNumber(f[10], path, line_no),
                                 ParseCsvNumber(f[11], path, line_no), ParseCsvNumber(f[12], path, line_no));
     for (int k = 0; k < kNumPlacementFeatures; ++k) r.features[k] = ParseCsvNumber(f[13 + k], path, line_no);

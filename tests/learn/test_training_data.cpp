@@ -162,6 +162,15 @@ TEST_CASE("training_data: corrupt or truncated files are refused with a message"
   const std::string csv = FormatTrainingCsv(d);
   says(csv.substr(0, csv.size() - 30), "fields");
   says("hello\n", "not a dishload training file");
+  std::string bad_yaw = csv;
+  const std::size_t row = bad_yaw.find("\n0,7,dinner_plate,") + 1;
+  const std::size_t yaw_field = [&] {
+    std::size_t p = row;
+    for (int k = 0; k < 8; ++k) p = bad_yaw.find(',', p) + 1;
+    return p;
+  }();
+  bad_yaw.insert(yaw_field, "1");
+  says(bad_yaw, "configured yaws");
   std::string bad_hash = csv;
   const std::size_t digit = bad_hash.find("config_hash = ") + 14;
   bad_hash[digit] = bad_hash[digit] == '0' ? '1' : '0';
