@@ -12,35 +12,18 @@
 #include <omp.h>
 
 #include "common/cli.h"
-#include "dishload/assets/dishwasher.h"
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
 #include "dishload/core/file_util.h"
 #include "dishload/core/random.h"
 #include "dishload/geometry/cloud_io.h"
 #include "dishload/geometry/mesh_io.h"
+#include "dishload/learn/training_data.h"
 #include "dishload/sim/placement.h"
 
 using namespace dishload;
 
 namespace {
-
-// The rack-slot frame P of the manifest's placing rotation: x along the rack's (first) tine row, z up.
-Eigen::Matrix3d SlotFrame(const Scene& scene) {
-  for (const Dishwasher& dw : MakeDishwashers()) {
-    if (dw.name != scene.dishwasher) continue;
-    for (const Rack& rack : dw.racks) {
-      if (rack.name != scene.rack || rack.rows.empty()) continue;
-      const Eigen::Vector3d x = rack.rows[0].direction;
-      Eigen::Matrix3d R_WP;
-      R_WP.col(0) = x;
-      R_WP.col(1) = Eigen::Vector3d::UnitZ().cross(x).normalized();
-      R_WP.col(2) = Eigen::Vector3d::UnitZ();
-      return R_WP;
-    }
-  }
-  return Eigen::Matrix3d::Identity();
-}
 
 int Main(int argc, char** argv) {
   cli::CommandLine cl("validate_placements",
@@ -67,7 +50,7 @@ int Main(int argc, char** argv) {
   vc.clearance = cl.GetDouble("clearance");
   const PhysicalMaterial rack_material{1000.0, 0.4, 0.0};
   const PlacementValidator validator(container, rack_material, sim, vc);
-  const Eigen::Matrix3d R_WP = SlotFrame(scene);
+  const Eigen::Matrix3d R_WP = CalcSlotFrame(scene);
   std::printf("scene %s: dishwasher %s, %s rack, cloud %s (%d points)\n", scene.path.c_str(), scene.dishwasher.c_str(),
               scene.rack.c_str(), scene.rack_cloud_path.c_str(), cloud.size());
 
