@@ -1,5 +1,5 @@
-// FindPointsNearMesh on the simulator's hot path: a dishwasher-rack-like cloud (rows of tines on a wire base,
-// surface-sampled) against a dinner plate at random poses in the rack, vs a brute-force baseline (every point
+// FindPointsNearMesh on the simulator's hot path: the bundled dishwasher 1 lower-rack cloud (120k points)
+// against the bundled dinner plate at random poses in the rack, vs a brute-force baseline (every point
 // within the plate's bounding sphere + margin, by CloudTree radius search, then MeshTree::SignedDistance).
 // Seeded; prints a table and one JSON line.
 // Usage: bench_proximity [poses=1000] [baseline_poses=100] [seed=1] [margin_m=0.005]
@@ -13,10 +13,10 @@
 #include <time.h>
 
 #include "dishload/core/random.h"
-#include "dishload/geometry/cloud_ops.h"
+#include "dishload/geometry/cloud_io.h"
 #include "dishload/geometry/cloud_tree.h"
+#include "dishload/geometry/mesh_io.h"
 #include "dishload/geometry/mesh_tree.h"
-#include "dishload/geometry/primitives.h"
 #include "dishload/geometry/proximity.h"
 
 using namespace dishload;
@@ -29,37 +29,6 @@ double ThreadMicros() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
-}
-
-// Plate: 27 cm across, 2.5 mm thick, flat well of 16 cm, conical rise to a 2 cm high rim.
-TriangleMesh MakePlate() {
-  const double R = 0.135, t = 0.0025;
-  auto zb = [](double r) { return r < 0.08 ? 0.0 : 0.02 * (r - 0.08) / 0.055; };
-  std::vector<Eigen::Vector2d> profile;
-  const int n = 14;
-  for (int i = 0; i <= n; ++i) profile.emplace_back(R * i / n, zb(R * i / n));
-  profile.emplace_back(R + 0.5 * t, zb(R) + 0.5 * t);  // rounded rim
-  for (int i = n; i >= 0; --i) profile.emplace_back(R * i / n, zb(R * i / n) + t);
-  return MakeRevolved(profile, 72);
-}
-
-// Lower rack, 50 x 40 cm: a wire base grid and 9 rows of 24 tines, 12 cm tall, leaning 10 degrees.
-TriangleMesh MakeRack() {
-  TriangleMesh rack;
-  for (int j = 0; j < 9; ++j) {
-    const double y = -0.2 + 0.05 * j;
-    rack.Append(MakeCylinderBetween({-0.25, y, 0.0}, {0.25, y, 0.0}, 0.002, 12));
-    for (int i = 0; i < 24; ++i) {
-      const Eigen::Vector3d base(-0.23 + 0.02 * i, y, 0.0);
-      rack.Append(MakeCylinderBetween(base, base + Eigen::Vector3d(0.0, 0.12 * std::sin(0.17), 0.12 * std::cos(0.17)),
-                                      0.0015, 12));
-    }
-  }
-  for (int i = 0; i < 11; ++i) {
-    const double x = -0.25 + 0.05 * i;
-    rack.Append(MakeCylinderBetween({x, -0.2, -0.004}, {x, 0.2, -0.004}, 0.002, 12));
-  }
-  return rack;
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -75,17 +44,15 @@ int main(int argc, char** argv) {
   const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1;
   const double margin = argc > 4 ? std::atof(argv[4]) : 0.005;
 
-  const TriangleMesh rack = MakeRack();
-  SurfaceSamplingConfig sampling;
-  sampling.points_per_m2 = 8e5;  // ~1.1 mm spacing
-  sampling.seed = seed;
+  // The bundled scene: dishwasher 1's lower rack as its 120k-point merged-scan cloud, and the dinner plate.
+  const std::string root = DISHLOAD_SOURCE_DIR;
   auto t0 = Clock::now();
-  const PointCloud cloud = SampleMeshSurface(rack, sampling);
+  const PointCloud cloud = LoadPointCloud(root + "/assets/dishwashers/dw1/lower_cloud.pcd");
   const double sample_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   t0 = Clock::now();
   const CloudTree cloud_tree = CloudTree::Build(cloud);
   const double cloud_build_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  const TriangleMesh plate = MakePlate();
+  const TriangleMesh plate = LoadMesh(root + "/assets/objects/dinner_plate.obj");
   const MeshTree plate_tree = MeshTree::Build(plate);
   Eigen::Vector3d lo, hi;
   plate.CalcBounds(&lo, &hi);
@@ -166,7 +133,7 @@ int main(int argc, char** argv) {
   const double med = Percentile(times_us, 0.5), p90 = Percentile(times_us, 0.9);
   const double base_med = Percentile(base_us, 0.5), base_p90 = Percentile(base_us, 0.9);
   const double sub_med = Percentile(fast_us_subset, 0.5);
-  std::printf("cloud: %d points (sampled in %.1f ms, tree built in %.1f ms); plate: %d triangles, margin %.1f mm\n",
+  std::printf("cloud: %d points (loaded in %.1f ms, tree built in %.1f ms); plate: %d triangles, margin %.1f mm\n",
               cloud.size(), sample_ms, cloud_build_ms, plate.num_triangles(), margin * 1e3);
   std::printf("times are thread CPU time per query (wall-clock median of the fast query: %.1f us)\n",
               Percentile(wall_us, 0.5));
