@@ -1,0 +1,179 @@
+#pragma once
+/// @file
+/// Database matching (paper section IV.A): the distance of a partial scan Omega to a database object Phi,
+///   D(Omega, Phi) = min over s, R, t of  sum_i psi_Phi(s R p_i + t)^2,
+/// found by a scaled rigid ICP against the object's level-set field psi_Phi, and the closest object
+///   C(Omega) = argmin over Phi of D(Omega, Phi).
+///
+/// ### Frames
+/// Scan points p_S are in the scan frame S (the world frame of the sensor's cloud). The object frame M is
+/// the frame of the level-set field (the mesh frame). A pose (s, R_MS, p_MS) maps a scan point into M:
+/// p_M = s R_MS p_S + p_MS.
+///
+/// ### Residual and its normalisation across objects
+/// The optimiser minimises sum_i rho(r_i^2) with r_i = psi(s R p_i + t) / s, the level-set value divided by
+/// the scale. psi is a distance in M; dividing by s expresses it in scan units (metres of the scan), so
+/// r_i is, to first order, the distance of scan point i to the object surface scaled into the scan. This
+/// matters twice: (1) the raw sum of psi^2 is not scale invariant: shrinking the scan (s -> 0) onto one
+/// surface point drives it to zero, whereas r_i stays the scan's own extent; (2) across objects, a small
+/// object scaled up (s > 1) would otherwise pay s^2 times its scan-unit error and a large object scaled
+/// down would be favoured. Objects are therefore ranked by `mean_sq_residual` = (1/N) sum_i r_i^2 (scan
+/// units, m^2), the paper's D divided by N s^2. The paper's D itself (object frame, m^2) is reported too.
+///
+/// ### Robust loss
+/// Huber on r: rho(r) = r^2 for |r| <= delta, 2 delta |r| - delta^2 beyond, solved by iteratively
+/// reweighted Levenberg-Marquardt (weights min(1, delta / |r|)). delta = MatchConfig::huber_delta, in
+/// scan metres (default 5 mm: a few times the sensor noise, well below the object sizes).
+///
+/// ### Parameters and Jacobians
+/// 7 parameters, updated multiplicatively: log-scale (s <- s e^sigma), a rotation increment on so(3)
+/// (R <- exp([w]x) R) and a translation (t <- t + delta). The scan is centred on its centroid c first
+/// (q_i = p_i - c, so rotations turn about the scan's middle), x_i = s R q_i + t, and with g = grad psi(x_i)
+/// (from LevelSetField::ValueAndGradient):
+///   dr/dsigma = g . (R q_i) - r,   dr/dw = (R q_i) x g,   dr/dt = g / s.
+/// The log-scale is projected onto [log scale_min, log scale_max] after every step.
+///
+/// ### Starts and coarse to fine
+/// Starts: the scan's principal axes aligned to the object's (of the zero level set, taken from the grid
+/// nodes within a voxel of it) with all 4 proper sign combinations, plus `num_uniform_starts` rotations
+/// spread uniformly over SO(3) (deterministic super-Fibonacci spiral, Alexa 2022). Each start takes its
+/// translation from the centroids and its scale from the ratio of RMS radii (clamped to the range). Every
+/// start runs on a voxel-downsampled scan (coarse_voxel); the best `num_refine` distinct results continue on
+/// a finer downsample (fine_voxel) and the best one finishes on the full scan.
+///
+/// Everything is deterministic: same input, same result, whatever the number of threads.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "dishload/geometry/level_set.h"
+
+namespace dishload {
+
+/// Options for MatchToObject / MatchToDatabase. Lengths are metres of the scan.
+struct MatchConfig {
+  double scale_min = 0.5;  ///< lower bound of s, > 0
+  double scale_max = 2.0;  ///< upper bound of s, >= scale_min
+  double huber_delta = 0.005;  ///< Huber threshold on r (scan metres), > 0
+  int num_uniform_starts = 32;  ///< uniform SO(3) starts besides the 4 principal-axes starts (>= 0)
+  double coarse_voxel = 0.012;  ///< voxel of the coarse downsample (> 0); every start runs on it
+  double fine_voxel = 0.004;    ///< voxel of the intermediate downsample (> 0)
+  int num_refine = 3;           ///< coarse results refined further (>= 1)
+  int coarse_iterations = 15;   ///< LM iterations per start on the coarse scan (>= 1)
+  int fine_iterations = 20;     ///< on the fine downsample (>= 1)
+  int full_iterations = 15;     ///< on the full scan (>= 0; 0 skips the full-scan stage)
+  /// Converged when the relative decrease of the robust cost is below this and the step is tiny.
+  double tolerance = 1e-7;
+};
+
+/// One object's best fit to a scan.
+struct MatchResult {
+  double scale{1.0};                                           ///< s
+  Eigen::Matrix3d R_MS{Eigen::Matrix3d::Identity()};           ///< rotation of S into M
+  Eigen::Vector3d p_MS{Eigen::Vector3d::Zero()};               ///< translation t (origin of S in M)
+  /// (1/N) sum r_i^2 over the full scan, r_i = psi / s (scan units, m^2): the ranking score.
+  double mean_sq_residual{0.0};
+  double robust_cost{0.0};  ///< (1/N) sum Huber(r_i) at the result (scan units, m^2)
+  double D{0.0};            ///< the paper's D = sum psi(s R p_i + t)^2 (object frame, m^2)
+  int iterations{0};        ///< LM iterations of the winning start, over all stages
+  bool converged{false};    ///< whether the final stage met the tolerance before its iteration limit
+  /// Maps a scan point into M: s R_MS p_S + p_MS.
+  Eigen::Vector3d ToObject(const Eigen::Vector3d& p_S) const { return scale * (R_MS * p_S) + p_MS; }
+};
+
+/// Shape summary of a level-set field used to seed the matcher: centroid, principal axes and RMS radius
+/// of its zero level set (grid nodes with |psi| <= 0.87 h, weighted by 1 - |psi| / h).
+struct LevelSetShape {
+  Eigen::Vector3d centroid_M{Eigen::Vector3d::Zero()};
+  Eigen::Matrix3d axes_M{Eigen::Matrix3d::Identity()};  ///< columns: principal axes, decreasing variance, det +1
+  Eigen::Vector3d variances{Eigen::Vector3d::Zero()};   ///< along the axes, m^2
+  double rms_radius{0.0};                               ///< about the centroid, m
+};
+
+/// Computes the shape summary. Throws InvalidInput if no node is near the zero level set.
+LevelSetShape CalcLevelSetShape(const LevelSetField& psi);
+
+/// Best scaled rigid fit of the scan to one object.
+/// @param p_S    #P scan points in S (#P >= 3, all finite).
+/// @param psi    the object's level-set field in M.
+/// @param shape  CalcLevelSetShape(psi), if already known (else computed).
+/// Throws InvalidInput on an empty or too small scan, a non-finite point, a bad config, or a field
+/// without a zero level set.
+MatchResult MatchToObject(const std::vector<Eigen::Vector3d>& p_S, const LevelSetField& psi,
+                          const MatchConfig& config = {});
+MatchResult MatchToObject(const std::vector<Eigen::Vector3d>& p_S, const LevelSetField& psi,
+                          const LevelSetShape& shape, const MatchConfig& config = {});
+
+/// The pose residuals at a given pose (no optimisation), on the full scan: fills mean_sq_residual,
+/// robust_cost and D of a copy of `pose`.
+MatchResult EvaluateMatch(const std::vector<Eigen::Vector3d>& p_S, const LevelSetField& psi,
+                          const MatchResult& pose, const MatchConfig& config = {});
+
+// -----------------------------------------------------------------------------------------------------
+/// @name Scan preprocessing
+/// @{
+
+/// Options for SmoothScan.
+struct ScanSmoothingConfig {
+  double radius = 0.006;  ///< neighbourhood radius, m (> 0); Gaussian weights with sigma = radius / 2
+  int min_neighbours = 8;  ///< points with fewer neighbours (itself included) are kept unchanged (>= 3)
+};
+
+/// Reduces sensor noise of ONE view's cloud by projecting each point onto the weighted least-squares plane
+/// of its neighbours (PCA). Why it matters: the kitchen items have walls 2-4 mm thick, and noise comparable
+/// to half the wall pushes points across the mid-plane, where psi measures the distance to the other face;
+/// that favours shrinking the scan (an estimated scale biased low by ~1% per mm of noise, measured by
+/// bench_match) and confuses plates with smaller plates. Smooth each view before merging views: one view
+/// rarely sees both faces of a wall at one place, a merged cloud does. Deterministic; the output has the
+/// input's size and order. Throws InvalidInput on a non-finite point or a bad config.
+std::vector<Eigen::Vector3d> SmoothScan(const std::vector<Eigen::Vector3d>& p_S, const ScanSmoothingConfig& config = {});
+/// @}
+
+// -----------------------------------------------------------------------------------------------------
+/// @name Database
+/// @{
+
+/// One database object: a name, its level-set field and shape summary.
+struct MatchObject {
+  std::string name;
+  LevelSetField psi;
+  LevelSetShape shape;
+};
+
+/// Makes a database entry (computes the shape summary).
+MatchObject MakeMatchObject(std::string name, LevelSetField psi);
+
+/// Builds the database from a manifest (assets/scene.h): for each object, its mesh is loaded and its
+/// level set loaded from (or built into) `cache_dir`/<name>.levelset with LoadOrBuildLevelSet. The
+/// directory is created if missing. Throws FileError for a bad manifest, mesh or cache directory.
+/// @param config  grid layout, e.g. voxel_size = 0.002, padding = 0.02.
+std::vector<MatchObject> BuildMatchDatabase(const std::string& manifest_path, const std::string& cache_dir,
+                                            const LevelSetConfig& config);
+
+/// One ranked database entry.
+struct DatabaseMatch {
+  int object{-1};  ///< index into the database
+  std::string name;
+  MatchResult result;
+};
+
+/// The ranking of every database object for a scan.
+struct DatabaseMatchResult {
+  /// All objects, ascending by result.mean_sq_residual (ties by database index).
+  std::vector<DatabaseMatch> ranking;
+  int winner{-1};  ///< database index of C(Omega) = ranking[0].object
+  /// Relative residual gap to the runner-up: (second - best) / second, in [0, 1]; 1 for a database of one.
+  double margin{1.0};
+};
+
+/// Matches the scan against every object (OpenMP over objects; each object's fit is independent of the
+/// thread that runs it, so the result does not depend on the thread count). Throws InvalidInput for an
+/// empty database and everything MatchToObject throws.
+DatabaseMatchResult MatchToDatabase(const std::vector<Eigen::Vector3d>& p_S,
+                                    const std::vector<MatchObject>& database, const MatchConfig& config = {});
+/// @}
+
+}  // namespace dishload
