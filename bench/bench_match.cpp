@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include <omp.h>
@@ -74,10 +73,10 @@ int main(int argc, char** argv) {
   json.Add("database_load_s", t_db);
   std::printf("database: %zu objects, level sets at %.1f mm, loaded/built in %.2f s\n", database.size(), voxel_mm,
               t_db);
-  std::printf("%-6s %-6s %7s %9s %9s %9s %9s %9s %9s %10s %10s\n", "views", "smooth", "top1%", "rot_med",
-              "rot_p90", "trn_med", "trn_p90", "scl_med%", "scl_p90%", "obj_ms", "db_ms");
-  for (const auto& [views, smooth] : {std::pair{1, false}, std::pair{1, true}, std::pair{3, false}, std::pair{3, true}}) {
-    dishload::Pcg32 rng(1234 + views);  // the same scans with and without smoothing
+  std::printf("%-6s %7s %9s %9s %9s %9s %9s %9s %10s %10s\n", "views", "top1%", "rot_med", "rot_p90", "trn_med",
+              "trn_p90", "scl_med%", "scl_p90%", "obj_ms", "db_ms");
+  for (int views : {1, 3}) {
+    dishload::Pcg32 rng(1234 + views);
     int correct = 0;
     std::vector<double> rot, trn, scl, obj_ms, db_ms;
     for (int n = 0; n < num_scans; ++n) {
@@ -93,7 +92,6 @@ int main(int argc, char** argv) {
       for (int v = 0; v < views; ++v) {
         sc.seed = 100 + 7 * n + v;
         auto view = dishload::SimulatePartialScan(trees[item], {eyes[v]}, sc);
-        if (smooth) view = dishload::SmoothScan(view);
         p_M.insert(p_M.end(), view.begin(), view.end());
       }
       const double a = rng.Uniform(0.8, 1.2);
@@ -126,10 +124,10 @@ int main(int argc, char** argv) {
     }
     using dishload::bench::Quantile;
     const double top1 = 100.0 * correct / num_scans;
-    std::printf("%-6d %-6s %7.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %10.1f %10.1f\n", views, smooth ? "yes" : "no", top1, Quantile(rot, 0.5),
+    std::printf("%-6d %7.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %10.1f %10.1f\n", views, top1, Quantile(rot, 0.5),
                 Quantile(rot, 0.9), Quantile(trn, 0.5), Quantile(trn, 0.9), Quantile(scl, 0.5), Quantile(scl, 0.9),
                 Quantile(obj_ms, 0.5), Quantile(db_ms, 0.5));
-    const std::string k = "v" + std::to_string(views) + (smooth ? "s_" : "_");
+    const std::string k = "v" + std::to_string(views) + "_";
     json.Add(k + "top1_pct", top1);
     json.Add(k + "rot_med_deg", Quantile(rot, 0.5));
     json.Add(k + "rot_p90_deg", Quantile(rot, 0.9));

@@ -16,7 +16,6 @@
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
 #include "dishload/geometry/cloud_ops.h"
-#include "dishload/geometry/cloud_tree.h"
 #include "dishload/geometry/mesh_io.h"
 #include "dishload/geometry/point_cloud.h"
 
@@ -382,50 +381,6 @@ MatchResult EvaluateMatch(const std::vector<Vector3d>& p_S, const LevelSetField&
   }
   out.mean_sq_residual = sum_sq / static_cast<double>(p_S.size());
   out.robust_cost = sum_huber / static_cast<double>(p_S.size());
-  return out;
-}
-
-std::vector<Vector3d> SmoothScan(const std::vector<Vector3d>& p_S, const ScanSmoothingConfig& config) {
-  DISHLOAD_THROW_UNLESS(std::isfinite(config.radius) && config.radius > 0.0,
-                        "smoothing radius must be positive, got " << config.radius);
-  DISHLOAD_THROW_UNLESS(config.min_neighbours >= 3, "min_neighbours must be >= 3, got " << config.min_neighbours);
-  for (size_t i = 0; i < p_S.size(); ++i) {
-    DISHLOAD_THROW_UNLESS(p_S[i].allFinite(), "scan point " << i << " is not finite: " << p_S[i].transpose());
-  }
-  if (p_S.empty()) return {};
-  PointCloud cloud;
-  cloud.points = p_S;
-  const CloudTree tree = CloudTree::Build(cloud);
-  const double inv_two_sigma_sq = 1.0 / (2.0 * 0.25 * config.radius * config.radius);
-  std::vector<Vector3d> out(p_S.size());
-  const int n = static_cast<int>(p_S.size());
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const Vector3d& p = p_S[static_cast<size_t>(i)];
-    const std::vector<int> nb = tree.PointsWithin(p, config.radius);
-    if (static_cast<int>(nb.size()) < config.min_neighbours) {
-      out[static_cast<size_t>(i)] = p;
-      continue;
-    }
-    double wsum = 0.0;
-    Vector3d mean = Vector3d::Zero();
-    for (int j : nb) {
-      const double w = std::exp(-(p_S[static_cast<size_t>(j)] - p).squaredNorm() * inv_two_sigma_sq);
-      wsum += w;
-      mean += w * (p_S[static_cast<size_t>(j)] - p);
-    }
-    mean /= wsum;
-    Matrix3d cov = Matrix3d::Zero();
-    for (int j : nb) {
-      const Vector3d d = p_S[static_cast<size_t>(j)] - p;
-      const double w = std::exp(-d.squaredNorm() * inv_two_sigma_sq);
-      cov += w * (d - mean) * (d - mean).transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov);
-    const Vector3d normal = eig.eigenvectors().col(0);
-    // p projected onto the plane through the weighted mean with that normal.
-    out[static_cast<size_t>(i)] = p + normal * normal.dot(mean);
-  }
   return out;
 }
 

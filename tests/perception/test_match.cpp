@@ -128,11 +128,11 @@ TEST_CASE("match: recovers scale, rotation and translation of partial scans", "[
     const int item = ItemIndex(name);
     const bool revolved = k.objects[item].item_class != dishload::ItemClass::kMug;
     for (int trial = 0; trial < 2; ++trial) {
-      // 1 mm noise: with more, the estimated scale is biased low (about 1% per mm; see SmoothScan).
+      // 1 mm noise: with more, the estimated scale is biased low (see the known bias in match.h).
       const Scan scan = MakeScan(item, 3, seed + 31 * trial + static_cast<std::uint64_t>(item), 2000, 0.001, 0.001);
       const MatchResult est = dishload::MatchToObject(scan.p_S, k.database[item].psi, k.database[item].shape);
       CAPTURE(name, trial, scan.p_S.size(), scan.a, est.scale, est.mean_sq_residual, est.iterations);
-      // Thin walls (2-4 mm) with noise bias the scale low (see SmoothScan): all within 4%, most within 2%.
+      // Thin walls (2-4 mm) with noise bias the scale low (match.h): all within 4%, most within 2%.
       CHECK(std::abs(est.scale * scan.a - 1.0) < 0.04);
       if (std::abs(est.scale * scan.a - 1.0) < 0.02) ++within_2pct;
       ++cases;

@@ -41,6 +41,15 @@
 /// start runs on a voxel-downsampled scan (coarse_voxel); the best `num_refine` distinct results continue on
 /// a finer downsample (fine_voxel) and the best one finishes on the full scan.
 ///
+/// ### Known bias (measured with bench_match, level sets at 3 mm, 3 views)
+/// The estimated scale comes out low: by 0.2-0.4% on noise-free scans, ~0.8% (median) with 1 mm noise,
+/// ~2% with 1-3 mm and ~3.5% with 3 mm. The likely cause is the thin walls of the kitchen items (2-4 mm):
+/// a noisy point pushed past the mid-plane of a wall is matched to the other face, at a smaller |psi|,
+/// which rewards shrinking the scan into the walls. Tried without measurable gain: smoothing each view
+/// by local plane projection before matching, and a side check with sensor-oriented normals (discard
+/// points whose normal opposes the field gradient). The same effect makes a dinner plate match a
+/// salad plate scaled up now and then.
+///
 /// Everything is deterministic: same input, same result, whatever the number of threads.
 
 #include <string>
@@ -111,26 +120,6 @@ MatchResult MatchToObject(const std::vector<Eigen::Vector3d>& p_S, const LevelSe
 /// robust_cost and D of a copy of `pose`.
 MatchResult EvaluateMatch(const std::vector<Eigen::Vector3d>& p_S, const LevelSetField& psi,
                           const MatchResult& pose, const MatchConfig& config = {});
-
-// -----------------------------------------------------------------------------------------------------
-/// @name Scan preprocessing
-/// @{
-
-/// Options for SmoothScan.
-struct ScanSmoothingConfig {
-  double radius = 0.006;  ///< neighbourhood radius, m (> 0); Gaussian weights with sigma = radius / 2
-  int min_neighbours = 8;  ///< points with fewer neighbours (itself included) are kept unchanged (>= 3)
-};
-
-/// Reduces sensor noise of ONE view's cloud by projecting each point onto the weighted least-squares plane
-/// of its neighbours (PCA). Why it matters: the kitchen items have walls 2-4 mm thick, and noise comparable
-/// to half the wall pushes points across the mid-plane, where psi measures the distance to the other face;
-/// that favours shrinking the scan (an estimated scale biased low by ~1% per mm of noise, measured by
-/// bench_match) and confuses plates with smaller plates. Smooth each view before merging views: one view
-/// rarely sees both faces of a wall at one place, a merged cloud does. Deterministic; the output has the
-/// input's size and order. Throws InvalidInput on a non-finite point or a bad config.
-std::vector<Eigen::Vector3d> SmoothScan(const std::vector<Eigen::Vector3d>& p_S, const ScanSmoothingConfig& config = {});
-/// @}
 
 // -----------------------------------------------------------------------------------------------------
 /// @name Database
