@@ -1,6 +1,9 @@
 // Database matching (paper IV.A) on synthetic partial scans of the kitchen database: top-1 accuracy, pose
 // errors (modulo the rotational symmetry of revolved items) and times, for 1 and 3 merged views, on one
-// thread. Usage: bench_match [num_scans=50] [voxel_mm=2]
+// thread. Usage: bench_match [num_scans=50] [voxel_mm=2] [samples_per_view=3000]. Environment:
+// BENCH_VERBOSE=1 prints every scan; BENCH_NOISE=<m> fixes the noise sigma (default uniform in 1-3 mm).
+// The noise is added to the object before scaling, so it is a * sigma in the scan (a in [0.8, 1.2]).
+// Level sets are cached in ./bench_match_cache (run from the build tree).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
