@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <omp.h>
@@ -16,6 +17,7 @@
 #include "bench_util.h"
 #include "dishload/assets/scene.h"
 #include "dishload/core/random.h"
+#include "dishload/geometry/cloud_ops.h"
 #include "dishload/geometry/mesh_io.h"
 #include "dishload/geometry/mesh_tree.h"
 #include "dishload/perception/match.h"
@@ -76,10 +78,10 @@ int main(int argc, char** argv) {
   json.Add("database_load_s", t_db);
   std::printf("database: %zu objects, level sets at %.1f mm, loaded/built in %.2f s\n", database.size(), voxel_mm,
               t_db);
-  std::printf("%-6s %7s %9s %9s %9s %9s %9s %9s %10s %10s\n", "views", "top1%", "rot_med", "rot_p90", "trn_med",
-              "trn_p90", "scl_med%", "scl_p90%", "obj_ms", "db_ms");
-  for (int views : {1, 3}) {
-    dishload::Pcg32 rng(1234 + views);
+  std::printf("%-6s %-7s %7s %9s %9s %9s %9s %9s %9s %10s %10s\n", "views", "normals", "top1%", "rot_med",
+              "rot_p90", "trn_med", "trn_p90", "scl_med%", "scl_p90%", "obj_ms", "db_ms");
+  for (const auto& [views, normals] : {std::pair{1, false}, std::pair{1, true}, std::pair{3, false}, std::pair{3, true}}) {
+    dishload::Pcg32 rng(1234 + views);  // the same scans with and without normals
     int correct = 0;
     std::vector<double> rot, trn, scl, obj_ms, db_ms;
     for (int n = 0; n < num_scans; ++n) {
@@ -91,25 +93,37 @@ int main(int argc, char** argv) {
       sc.samples_per_view = samples;
       sc.noise_sigma = rng.Uniform(0.001, 0.003);
       if (const char* e = std::getenv("BENCH_NOISE")) sc.noise_sigma = std::atof(e);
-      std::vector<Vector3d> p_M;
+      dishload::PointCloud scan_M;  // per view: points, and normals toward that view's sensor
       for (int v = 0; v < views; ++v) {
         sc.seed = 100 + 7 * n + v;
-        auto view = dishload::SimulatePartialScan(trees[item], {eyes[v]}, sc);
-        p_M.insert(p_M.end(), view.begin(), view.end());
+        dishload::PointCloud view;
+        view.points = dishload::SimulatePartialScan(trees[item], {eyes[v]}, sc);
+        if (view.size() < 3) continue;
+        dishload::NormalEstimationConfig ne;
+        ne.k = 12;
+        ne.viewpoint = eyes[v];
+        dishload::EstimateNormals(&view, ne);
+        scan_M.points.insert(scan_M.points.end(), view.points.begin(), view.points.end());
+        scan_M.normals.insert(scan_M.normals.end(), view.normals.begin(), view.normals.end());
       }
+      const std::vector<Vector3d>& p_M = scan_M.points;
       const double a = rng.Uniform(0.8, 1.2);
       const Matrix3d R_SM = rng.Rotation().toRotationMatrix();
       const Vector3d t_SM = rng.UniformInBox(Vector3d(-0.5, -0.5, 0.0), Vector3d(0.5, 0.5, 1.0));
-      std::vector<Vector3d> p_S;
-      for (const Vector3d& p : p_M) p_S.push_back(a * (R_SM * p) + t_SM);
+      dishload::PointCloud scan_S;
+      for (const Vector3d& p : p_M) scan_S.points.push_back(a * (R_SM * p) + t_SM);
+      if (normals) {
+        for (const Vector3d& nm : scan_M.normals) scan_S.normals.push_back(R_SM * nm);
+      }
+      const std::vector<Vector3d>& p_S = scan_S.points;
       if (p_S.size() < 10) {
         --n;
         continue;
       }
       const double t0 = dishload::bench::NowSeconds();
-      const MatchResult own = dishload::MatchToObject(p_S, database[item].psi, database[item].shape, config);
+      const MatchResult own = dishload::MatchToObject(scan_S, database[item].psi, database[item].shape, config);
       const double t1 = dishload::bench::NowSeconds();
-      const auto ranked = dishload::MatchToDatabase(p_S, database, config);
+      const auto ranked = dishload::MatchToDatabase(scan_S, database, config);
       const double t2 = dishload::bench::NowSeconds();
       obj_ms.push_back((t1 - t0) * 1e3);
       db_ms.push_back((t2 - t1) * 1e3);
@@ -127,10 +141,10 @@ int main(int argc, char** argv) {
     }
     using dishload::bench::Quantile;
     const double top1 = 100.0 * correct / num_scans;
-    std::printf("%-6d %7.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %10.1f %10.1f\n", views, top1, Quantile(rot, 0.5),
+    std::printf("%-6d %-7s %7.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %10.1f %10.1f\n", views, normals ? "yes" : "no", top1, Quantile(rot, 0.5),
                 Quantile(rot, 0.9), Quantile(trn, 0.5), Quantile(trn, 0.9), Quantile(scl, 0.5), Quantile(scl, 0.9),
                 Quantile(obj_ms, 0.5), Quantile(db_ms, 0.5));
-    const std::string k = "v" + std::to_string(views) + "_";
+    const std::string k = "v" + std::to_string(views) + (normals ? "n_" : "_");
     json.Add(k + "top1_pct", top1);
     json.Add(k + "rot_med_deg", Quantile(rot, 0.5));
     json.Add(k + "rot_p90_deg", Quantile(rot, 0.9));

@@ -59,32 +59,48 @@ void PrincipalAxes(const Matrix3d& cov, Matrix3d* axes, Vector3d* variances) {
 }
 
 // The scan centred on its centroid, at three resolutions, with its principal axes.
+struct Points {
+  std::vector<Vector3d> q;  // q_i = p_i - centroid
+  std::vector<Vector3d> n;  // unit normals toward the sensor, or empty
+  size_t size() const { return q.size(); }
+};
+
 struct PreparedScan {
   Vector3d centroid{Vector3d::Zero()};
-  std::vector<Vector3d> full, fine, coarse;  // q_i = p_i - centroid
+  Points full, fine, coarse;
   Matrix3d axes{Matrix3d::Identity()};
   double rms_radius{0.0};
 };
 
-std::vector<Vector3d> Downsample(const std::vector<Vector3d>& q, double voxel) {
+Points Downsample(const Points& in, double voxel) {
   PointCloud cloud;
-  cloud.points = q;
-  return VoxelDownsample(cloud, voxel).points;
+  cloud.points = in.q;
+  cloud.normals = in.n;
+  PointCloud out = VoxelDownsample(cloud, voxel);
+  return Points{std::move(out.points), std::move(out.normals)};
 }
 
-PreparedScan PrepareScan(const std::vector<Vector3d>& p_S, const MatchConfig& config) {
+PreparedScan PrepareScan(const PointCloud& cloud_S, const MatchConfig& config) {
+  const std::vector<Vector3d>& p_S = cloud_S.points;
   DISHLOAD_THROW_UNLESS(p_S.size() >= 3, "a scan needs at least 3 points, got " << p_S.size());
+  DISHLOAD_THROW_UNLESS(cloud_S.normals.empty() || cloud_S.normals.size() == p_S.size(),
+                        "the scan has " << cloud_S.normals.size() << " normals for " << p_S.size() << " points");
+  for (size_t i = 0; i < cloud_S.normals.size(); ++i) {
+    DISHLOAD_THROW_UNLESS(cloud_S.normals[i].allFinite() && std::abs(cloud_S.normals[i].norm() - 1.0) < 1e-6,
+                          "scan normal " << i << " is not a unit vector: " << cloud_S.normals[i].transpose());
+  }
   PreparedScan scan;
   for (size_t i = 0; i < p_S.size(); ++i) {
     DISHLOAD_THROW_UNLESS(p_S[i].allFinite(), "scan point " << i << " is not finite: " << p_S[i].transpose());
     scan.centroid += p_S[i];
   }
   scan.centroid /= static_cast<double>(p_S.size());
-  scan.full.reserve(p_S.size());
+  scan.full.q.reserve(p_S.size());
+  scan.full.n = cloud_S.normals;
   Matrix3d cov = Matrix3d::Zero();
   for (const Vector3d& p : p_S) {
-    scan.full.push_back(p - scan.centroid);
-    cov += scan.full.back() * scan.full.back().transpose();
+    scan.full.q.push_back(p - scan.centroid);
+    cov += scan.full.q.back() * scan.full.q.back().transpose();
   }
   cov /= static_cast<double>(p_S.size());
   Vector3d variances;
@@ -97,6 +113,7 @@ PreparedScan PrepareScan(const std::vector<Vector3d>& p_S, const MatchConfig& co
   if (scan.fine.size() < kMinPoints) scan.fine = scan.full;
   scan.coarse = Downsample(scan.full, config.coarse_voxel);
   if (scan.coarse.size() < kMinPoints) scan.coarse = scan.fine;
+  scan.coarse.n.clear();  // the side correction needs a pose near the optimum
   return scan;
 }
 
@@ -114,8 +131,31 @@ double Huber(double r, double delta) {
 
 // Robust cost (1/N sum Huber(r_i)) and, if H and b are given, the IRLS normal equations
 // H = sum w J^T J, b = sum w J^T r (both divided by N).
-double Linearize(const std::vector<Vector3d>& q, const LevelSetField& psi, const Pose& pose, double delta,
-                 Matrix7d* H, Vector7d* b) {
+// Side correction (match.h): a point inside the object (v < 0) whose sensor-side normal m_M opposes the
+// gradient has crossed the mid-plane of a thin wall; its residual is the distance to its own face, found by
+// marching along m_M to the zero crossing (up to 10 mm), with gradient m_M. Returns whether it applied.
+bool CorrectSide(const LevelSetField& psi, const Vector3d& x, const Vector3d& m_M, double* v, Vector3d* g) {
+  if (*v >= 0.0 || g->dot(m_M) >= -0.3 * g->norm()) return false;
+  const double h = 0.5 * psi.voxel_size();
+  double u_prev = 0.0, v_prev = *v;
+  for (double u = h; u <= 0.010 + 1e-12; u += h) {
+    const double vu = psi.Value(x + u * m_M);
+    if (vu >= 0.0) {
+      const double u0 = u_prev + (u - u_prev) * (-v_prev) / (vu - v_prev);  // linear zero crossing
+      *v = -u0;
+      *g = m_M;
+      return true;
+    }
+    u_prev = u;
+    v_prev = vu;
+  }
+  return false;
+}
+
+double Linearize(const Points& pts, const LevelSetField& psi, const Pose& pose, double delta, Matrix7d* H,
+                 Vector7d* b) {
+  const std::vector<Vector3d>& q = pts.q;
+  const bool normals = !pts.n.empty();
   const double s = std::exp(pose.log_scale);
   const double inv_s = 1.0 / s;
   double cost = 0.0;
@@ -125,10 +165,12 @@ double Linearize(const std::vector<Vector3d>& q, const LevelSetField& psi, const
   }
   Vector3d g;
   Vector7d J;
-  for (const Vector3d& qi : q) {
-    const Vector3d Rq = pose.R * qi;
+  for (size_t i = 0; i < q.size(); ++i) {
+    const Vector3d Rq = pose.R * q[i];
     const Vector3d x = s * Rq + pose.t;
-    const double r = (H != nullptr ? psi.ValueAndGradient(x, &g) : psi.Value(x)) * inv_s;
+    double v = H != nullptr || normals ? psi.ValueAndGradient(x, &g) : psi.Value(x);
+    if (normals) CorrectSide(psi, x, pose.R * pts.n[i], &v, &g);
+    const double r = v * inv_s;
     cost += Huber(r, delta);
     if (H == nullptr) continue;
     const double w = std::abs(r) <= delta ? 1.0 : delta / std::abs(r);
@@ -162,7 +204,7 @@ struct StageResult {
 };
 
 // Levenberg-Marquardt on the robust cost, log-scale projected onto [lo, hi].
-StageResult RunLm(const std::vector<Vector3d>& q, const LevelSetField& psi, Pose pose, int max_iterations,
+StageResult RunLm(const Points& q, const LevelSetField& psi, Pose pose, int max_iterations,
                   double lo, double hi, const MatchConfig& config) {
   Matrix7d H;
   Vector7d b;
@@ -242,8 +284,11 @@ MatchResult Evaluate(const PreparedScan& scan, const LevelSetField& psi, const P
   out.R_MS = pose.R;
   out.p_MS = pose.t - out.scale * (pose.R * scan.centroid);
   double sum_sq = 0.0, sum_huber = 0.0;
-  for (const Vector3d& q : scan.full) {
-    const double v = psi.Value(out.scale * (pose.R * q) + pose.t);
+  Vector3d g;
+  for (size_t i = 0; i < scan.full.size(); ++i) {
+    const Vector3d x = out.scale * (pose.R * scan.full.q[i]) + pose.t;
+    double v = psi.ValueAndGradient(x, &g);
+    if (!scan.full.n.empty()) CorrectSide(psi, x, pose.R * scan.full.n[i], &v, &g);
     const double r = v / out.scale;
     out.D += v * v;
     sum_sq += r * r;
@@ -351,11 +396,18 @@ LevelSetShape CalcLevelSetShape(const LevelSetField& psi) {
   return shape;
 }
 
-MatchResult MatchToObject(const std::vector<Vector3d>& p_S, const LevelSetField& psi, const LevelSetShape& shape,
+MatchResult MatchToObject(const PointCloud& scan_S, const LevelSetField& psi, const LevelSetShape& shape,
                           const MatchConfig& config) {
   CheckConfig(config);
-  const PreparedScan scan = PrepareScan(p_S, config);
+  const PreparedScan scan = PrepareScan(scan_S, config);
   return MatchPrepared(scan, psi, shape, config);
+}
+
+MatchResult MatchToObject(const std::vector<Vector3d>& p_S, const LevelSetField& psi, const LevelSetShape& shape,
+                          const MatchConfig& config) {
+  PointCloud cloud;
+  cloud.points = p_S;
+  return MatchToObject(cloud, psi, shape, config);
 }
 
 MatchResult MatchToObject(const std::vector<Vector3d>& p_S, const LevelSetField& psi, const MatchConfig& config) {
@@ -407,9 +459,16 @@ std::vector<MatchObject> BuildMatchDatabase(const std::string& manifest_path, co
 
 DatabaseMatchResult MatchToDatabase(const std::vector<Vector3d>& p_S, const std::vector<MatchObject>& database,
                                     const MatchConfig& config) {
+  PointCloud cloud;
+  cloud.points = p_S;
+  return MatchToDatabase(cloud, database, config);
+}
+
+DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<MatchObject>& database,
+                                    const MatchConfig& config) {
   CheckConfig(config);
   DISHLOAD_THROW_UNLESS(!database.empty(), "MatchToDatabase needs a non-empty database");
-  const PreparedScan scan = PrepareScan(p_S, config);
+  const PreparedScan scan = PrepareScan(scan_S, config);
   const int n = static_cast<int>(database.size());
   std::vector<MatchResult> results(static_cast<size_t>(n));
   // Each object's fit is sequential and independent of the others: the thread count changes nothing.

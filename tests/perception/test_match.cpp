@@ -16,6 +16,7 @@
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
 #include "dishload/core/random.h"
+#include "dishload/geometry/cloud_ops.h"
 #include "dishload/geometry/level_set.h"
 #include "dishload/geometry/mesh_io.h"
 #include "dishload/geometry/mesh_tree.h"
@@ -70,9 +71,16 @@ int ItemIndex(const std::string& name) {
 struct Scan {
   int item{-1};
   std::vector<Vector3d> p_S;
+  std::vector<Vector3d> n_S;  // per point: the normal estimated in its view, oriented toward that sensor
   double a{1.0};
   Matrix3d R_SM{Matrix3d::Identity()};
   Vector3d t_SM{Vector3d::Zero()};
+  dishload::PointCloud WithNormals() const {
+    dishload::PointCloud cloud;
+    cloud.points = p_S;
+    cloud.normals = n_S;
+    return cloud;
+  }
   MatchResult Truth() const {
     MatchResult r;
     r.scale = 1.0 / a;
@@ -94,11 +102,24 @@ Scan MakeScan(int item, int views, std::uint64_t seed, int samples_per_view = 20
   sc.samples_per_view = samples_per_view;
   sc.noise_sigma = rng.Uniform(noise_lo, noise_hi);
   sc.seed = seed;
-  const auto p_M = dishload::SimulatePartialScan(k.trees[item], eyes, sc);
+  dishload::PointCloud p_M;
+  for (int v = 0; v < views; ++v) {
+    dishload::PointCloud view;
+    sc.seed = seed + static_cast<std::uint64_t>(v);
+    view.points = dishload::SimulatePartialScan(k.trees[item], {eyes[v]}, sc);
+    if (view.size() < 3) continue;
+    dishload::NormalEstimationConfig ne;
+    ne.k = 12;
+    ne.viewpoint = eyes[v];
+    dishload::EstimateNormals(&view, ne);
+    p_M.points.insert(p_M.points.end(), view.points.begin(), view.points.end());
+    p_M.normals.insert(p_M.normals.end(), view.normals.begin(), view.normals.end());
+  }
   scan.a = rng.Uniform(0.8, 1.2);
   scan.R_SM = rng.Rotation().toRotationMatrix();
   scan.t_SM = rng.UniformInBox(Vector3d(-0.5, -0.5, 0.0), Vector3d(0.5, 0.5, 1.0));
-  for (const Vector3d& p : p_M) scan.p_S.push_back(scan.a * (scan.R_SM * p) + scan.t_SM);
+  for (const Vector3d& p : p_M.points) scan.p_S.push_back(scan.a * (scan.R_SM * p) + scan.t_SM);
+  for (const Vector3d& n : p_M.normals) scan.n_S.push_back(scan.R_SM * n);
   return scan;
 }
 
@@ -197,6 +218,55 @@ TEST_CASE("match: identifies the item among the kitchen database", "[perception]
   CHECK(rate >= 0.9);
 }
 
+// With normals the thin-wall correction applies; the scale stays biased low (about 1.5% typical, the
+// saucer worst: its shallow profile fits a smaller copy nearly as well), so the scale bound is on the median.
+TEST_CASE("match: with sensor normals, recovers the pose at 1-3 mm noise", "[perception][match]") {
+  const Kitchen& k = GetKitchen();
+  const std::uint64_t seed = dishload::test::TestSeed(515);
+  std::vector<double> scale_errors;
+  for (const char* name : {"mug", "dinner_plate", "soup_bowl", "wine_glass", "tumbler", "saucer"}) {
+    const int item = ItemIndex(name);
+    const bool revolved = k.objects[item].item_class != dishload::ItemClass::kMug;
+    for (int trial = 0; trial < 2; ++trial) {
+      const Scan scan = MakeScan(item, 3, seed + 17 * trial + static_cast<std::uint64_t>(item));
+      const MatchResult est =
+          dishload::MatchToObject(scan.WithNormals(), k.database[item].psi, k.database[item].shape);
+      CAPTURE(name, trial, scan.p_S.size(), scan.a, est.scale, est.mean_sq_residual);
+      CHECK(std::abs(est.scale * scan.a - 1.0) < 0.10);
+      CHECK(RotationErrorDeg(est, scan, revolved) < 5.0);
+      CHECK(OriginErrorMm(est, scan) < 5.0);
+      std::printf("  %-13s scale error %+5.2f%%, rotation %.2f deg, origin %.2f mm\n", name,
+                  100.0 * (est.scale * scan.a - 1.0), RotationErrorDeg(est, scan, revolved), OriginErrorMm(est, scan));
+      scale_errors.push_back(std::abs(est.scale * scan.a - 1.0));
+    }
+  }
+  std::sort(scale_errors.begin(), scale_errors.end());
+  const double median = 0.5 * (scale_errors[5] + scale_errors[6]);
+  std::printf("match (normals, 1-3 mm noise): median scale error %.2f%%\n", 100.0 * median);
+  CHECK(median < 0.02);
+}
+
+TEST_CASE("match: with sensor normals, identifies the item at 1-3 mm noise", "[perception][match]") {
+  const Kitchen& k = GetKitchen();
+  const int count = dishload::test::TestCount(20);
+  dishload::Pcg32 rng(dishload::test::TestSeed(4243));
+  int correct = 0;
+  for (int n = 0; n < count; ++n) {
+    const int item = static_cast<int>(rng.Below(static_cast<std::uint32_t>(k.objects.size())));
+    const Scan scan = MakeScan(item, 3, rng.Next());
+    const auto result = dishload::MatchToDatabase(scan.WithNormals(), k.database);
+    if (result.winner == item) {
+      ++correct;
+    } else {
+      std::printf("  scan %d: %s matched as %s (margin %.3f)\n", n, k.objects[item].name.c_str(),
+                  k.objects[result.winner].name.c_str(), result.margin);
+    }
+  }
+  std::printf("match (normals): top-1 identification %d / %d = %.0f%% (3 views, 1-3 mm noise)\n", correct, count,
+              100.0 * correct / count);
+  CHECK(correct >= 0.9 * count);
+}
+
 TEST_CASE("match: the database result does not depend on the thread count", "[perception][match]") {
   const Kitchen& k = GetKitchen();
   const Scan scan = MakeScan(ItemIndex("cereal_bowl_conical"), 1, dishload::test::TestSeed(9), 1000);
@@ -252,6 +322,13 @@ TEST_CASE("match: bad input throws InvalidInput", "[perception][match]") {
   bad.num_refine = 0;
   CHECK_THROWS_AS(dishload::MatchToObject(scan.p_S, psi, bad), dishload::InvalidInput);
   CHECK_THROWS_AS(dishload::MatchToDatabase(scan.p_S, {}), dishload::InvalidInput);
+  // Normals: one per point, unit length.
+  dishload::PointCloud cloud = scan.WithNormals();
+  cloud.normals.pop_back();
+  CHECK_THROWS_AS(dishload::MatchToObject(cloud, psi, k.database[0].shape), dishload::InvalidInput);
+  cloud = scan.WithNormals();
+  cloud.normals[0] *= 2.0;
+  CHECK_THROWS_AS(dishload::MatchToDatabase(cloud, k.database), dishload::InvalidInput);
 }
 
 TEST_CASE("match: synthetic scans keep only visible, noisy surface points", "[perception][match]") {

@@ -41,14 +41,15 @@
 /// start runs on a voxel-downsampled scan (coarse_voxel); the best `num_refine` distinct results continue on
 /// a finer downsample (fine_voxel) and the best one finishes on the full scan.
 ///
-/// ### Known bias (measured with bench_match, level sets at 3 mm, 3 views)
-/// The estimated scale comes out low: by 0.2-0.4% on noise-free scans, ~0.8% (median) with 1 mm noise,
-/// ~2% with 1-3 mm and ~3.5% with 3 mm. The likely cause is the thin walls of the kitchen items (2-4 mm):
-/// a noisy point pushed past the mid-plane of a wall is matched to the other face, at a smaller |psi|,
-/// which rewards shrinking the scan into the walls. Tried without measurable gain: smoothing each view
-/// by local plane projection before matching, and a side check with sensor-oriented normals (discard
-/// points whose normal opposes the field gradient). The same effect makes a dinner plate match a
-/// salad plate scaled up now and then.
+/// ### Known bias (measured with bench_match, 3 views)
+/// Without normals the estimated scale comes out low: by 0.2-0.4% on noise-free scans, ~0.8% (median)
+/// with 1 mm noise, ~2% with 1-3 mm and ~3.5% with 3 mm. The main cause is the thin walls of the kitchen
+/// items (2.5 mm): a noisy point pushed past the mid-plane of a wall is matched to the other face, at a
+/// smaller |psi|, which rewards shrinking the scan into the walls (a solid sphere or box shows only
+/// 0.4-0.8% at 3 mm, the sphere's matching the sigma^2 / radius outward shift of tangential noise on a
+/// curved surface). The same effect makes a dinner plate match a salad plate scaled up now and then.
+/// Sensor-oriented normals (the PointCloud overloads) correct crossed points and cut the bias to ~1.7%
+/// median at 1-3 mm noise; per-view smoothing by local plane projection was tried and measured no gain.
 ///
 /// Everything is deterministic: same input, same result, whatever the number of threads.
 
@@ -59,6 +60,7 @@
 #include <Eigen/Geometry>
 
 #include "dishload/geometry/level_set.h"
+#include "dishload/geometry/point_cloud.h"
 
 namespace dishload {
 
@@ -115,6 +117,14 @@ MatchResult MatchToObject(const std::vector<Eigen::Vector3d>& p_S, const LevelSe
                           const MatchConfig& config = {});
 MatchResult MatchToObject(const std::vector<Eigen::Vector3d>& p_S, const LevelSetField& psi,
                           const LevelSetShape& shape, const MatchConfig& config = {});
+/// The same with optional per-point normals: scan_S.normals empty, or one unit normal per point oriented
+/// toward the sensor that saw it (EstimateNormals with kTowardViewpoint on each view before merging).
+/// With normals, the fine and full stages correct points that crossed a thin wall (see the known bias
+/// above): a point inside the object whose normal, rotated into M, opposes the level-set gradient
+/// (cosine < -0.3) gets as residual the distance to its own face, found by marching along the normal to
+/// the zero crossing (at most 10 mm), with the normal as gradient.
+MatchResult MatchToObject(const PointCloud& scan_S, const LevelSetField& psi, const LevelSetShape& shape,
+                          const MatchConfig& config = {});
 
 /// The pose residuals at a given pose (no optimisation), on the full scan: fills mean_sq_residual,
 /// robust_cost and D of a copy of `pose`.
@@ -163,6 +173,9 @@ struct DatabaseMatchResult {
 /// empty database and everything MatchToObject throws.
 DatabaseMatchResult MatchToDatabase(const std::vector<Eigen::Vector3d>& p_S,
                                     const std::vector<MatchObject>& database, const MatchConfig& config = {});
+/// The same with optional normals (see MatchToObject).
+DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<MatchObject>& database,
+                                    const MatchConfig& config = {});
 /// @}
 
 }  // namespace dishload
