@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   scene[1].X_WM.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
   scene[1].X_WM.translation() = Eigen::Vector3d(p_WC.x(), p_WC.y(), lo.z() + 0.5 * (phi.x() - plo.x()) + 0.02);
   const double size = (hi - lo).norm();
-  const Eigen::Isometry3d X_WS = CalcLookAtPose(p_WC + Eigen::Vector3d(0, -0.7 * size, 0.8 * size), p_WC);
+  const Eigen::Isometry3d X_WS = CalcLookAtPose(p_WC + Eigen::Vector3d(0, -0.45 * size, 0.5 * size), p_WC);
   const RangeSensor sensor(RangeSensorPreset("bumblebee"));
   const int rays = sensor.config().width * sensor.config().height;
 
