@@ -85,6 +85,34 @@ TEST_CASE("range sensor: a plane at distance d is seen at depth d everywhere", "
   }
 }
 
+TEST_CASE("range sensor: a tilted plane under a posed mesh frame matches the ray-plane intersection", "[sensor]") {
+  // The floor turned by alpha about W's x (and about z), its top face through p_WP: every pixel's depth is
+  // n . (p_WP - p_WS) / (n . R_WS d_S) with n the turned up axis.
+  for (const double alpha : {0.2, -0.5, 0.9}) {
+    CAPTURE(alpha);
+    const Eigen::Matrix3d R_WM = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    const Eigen::Vector3d n = R_WM.col(2), p_WP(0.1, -0.2, 0.05);
+    const std::vector<SceneMesh> scene = {test::MakeSceneMesh(MakeBox({40.0, 40.0, 0.2}), p_WP - 0.1 * n, R_WM)};
+    const RangeSensor sensor(RangeSensorPreset("swissranger").WithoutNoise());
+    const Eigen::Isometry3d X_WS = CalcLookAtPose({0.0, -0.6, 1.2}, {0.05, 0.1, 0.0});
+    const RangeScan scan = sensor.Scan(scene, X_WS);
+    int wrong = 0, valid = 0;
+    for (int v = 0; v < scan.height; ++v) {
+      for (int u = 0; u < scan.width; ++u) {
+        const Eigen::Vector3d r_W = X_WS.linear() * sensor.CalcPixelRay(u, v);
+        const double t = n.dot(p_WP - X_WS.translation()) / n.dot(r_W);
+        const bool expect = t > 0 && t * r_W.norm() <= sensor.config().max_range;
+        const double z = scan.depth_at(u, v);
+        if (expect != std::isfinite(z) || (expect && std::abs(z - t) > 1e-9)) ++wrong;
+        valid += expect;
+      }
+    }
+    CHECK(wrong == 0);
+    CHECK(valid > scan.width * scan.height / 2);
+  }
+}
+
 TEST_CASE("range sensor: max and min range cut returns by Euclidean ray length", "[sensor]") {
   const std::vector<SceneMesh> scene = {test::MakeFloor()};
   RangeSensorConfig c = RangeSensorPreset("swissranger").WithoutNoise();
@@ -171,6 +199,16 @@ TEST_CASE("range sensor: noise has mean 0 and the specified std against distance
     const double sigma = c.CalcNoiseStd(cs.d);
     // Standard errors: sigma / sqrt(n) for the mean, about sigma / sqrt(2 n) for the std (n >= 25344).
     CHECK(std::abs(mean) < 5 * sigma / std::sqrt(n));
+    // Noise moves each point along its own pixel ray: back in S it is the ray times the noisy depth.
+    const RangeSensor sensor(c);
+    int off_ray = 0;
+    for (int v = 0; v < scan.height; ++v) {
+      for (int u = 0; u < scan.width; ++u) {
+        const Eigen::Vector3d p_S = scan.X_WS.inverse() * scan.cloud_W.points[static_cast<std::size_t>(v) * scan.width + u];
+        if ((p_S - sensor.CalcPixelRay(u, v) * scan.depth_at(u, v)).norm() > 1e-9) ++off_ray;
+      }
+    }
+    CHECK(off_ray == 0);
     CHECK(stddev == Approx(sigma).epsilon(5 / std::sqrt(2 * n)));
   }
   // The models themselves: linear in d for the time-of-flight camera, quadratic for stereo.

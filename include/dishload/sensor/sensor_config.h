@@ -14,7 +14,7 @@
 /// moving the point along its pixel ray. Flying pixels (time of flight): a pixel whose true depth differs
 /// from a 4-neighbour's by more than flying_pixel_threshold becomes, with probability
 /// flying_pixel_probability, a mixed return at a uniform depth between its own and that neighbour's (the
-/// farthest such neighbour), before noise. Noise and flying pixels are seeded: pixel i of view k draws from
+/// farthest such neighbour), before noise (sigma is then taken at the mixed depth). Noise and flying pixels are seeded: pixel i of view k draws from
 /// Pcg32(seed + k * 0x9E3779B97F4A7C15, i) only, so a scan is the same whatever the thread count.
 
 #include <cstdint>
