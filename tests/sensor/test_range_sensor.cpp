@@ -324,6 +324,10 @@ TEST_CASE("range sensor: forward kinematics gives the optical frame's pose", "[s
     CHECK(scan.depth_at(in.width / 2, in.height / 2) == Approx(0.6 - r).margin(r * (1 - std::cos(M_PI / 64)) + 1e-9));
     CHECK(scan.X_WS.isApprox(X_fk, 0.0));
   }
+  // A multi-view scan over the configurations returns each view with its true (kinematic) sensor pose.
+  const std::vector<RangeScan> views = sensor.ScanViews({test::MakeFloor()}, X_WS);
+  REQUIRE(views.size() == qs.size());
+  for (std::size_t k = 0; k < qs.size(); ++k) CHECK(views[k].X_WS.isApprox(CalcLinkPose(arm, qs[k], link, X_WB), 0.0));
   // Default configuration too: the optical frame's z is the camera_link's x (the URDF's convention).
   const Eigen::Isometry3d X_WC = CalcLinkPose(arm, arm.default_positions(), "camera_link");
   const Eigen::Isometry3d X_WO = CalcSensorPose(arm, arm.default_positions(), link);
