@@ -47,7 +47,13 @@ RangeSensor::RangeSensor(const RangeSensorConfig& config) : config_(config) {
 
 Eigen::Vector3d RangeSensor::CalcPixelRay(int u, int v) const {
   const PinholeIntrinsics& k = intrinsics_;
-  return {(u + 0.5 - k.cx) / k.fx, (v + 0.5 - k.cy) / k.fy, 1.0};
+  const double x = (u + 0.5 - k.cx) / k.fx;
+  if (config_.kind == RangeSensorKind::kLaserLine) {
+    // The sheet of line v: S's x axis and the direction (0, sin phi, cos phi), phi in equal steps.
+    const double phi = (v + 0.5 - 0.5 * k.height) * (config_.vfov_deg * M_PI / 180.0) / k.height;
+    return {x / std::cos(phi), std::tan(phi), 1.0};
+  }
+  return {x, (v + 0.5 - k.cy) / k.fy, 1.0};
 }
 
 RangeScan RangeSensor::Scan(const std::vector<SceneMesh>& scene, const Eigen::Isometry3d& X_WS, int view,

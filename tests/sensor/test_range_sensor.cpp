@@ -37,17 +37,40 @@ TEST_CASE("range sensor: intrinsics and pixel rays", "[sensor]") {
     CHECK(k.fy == Approx((c.height / 2.0) / std::tan(c.vfov_deg * M_PI / 360.0)).epsilon(1e-14));
     CHECK(k.cx == c.width / 2.0);
     CHECK(k.cy == c.height / 2.0);
+    const bool swept = c.kind == RangeSensorKind::kLaserLine;
+    CHECK(swept == (name == "laser_line"));
     // Each ray projects back onto its pixel centre; z is 1; the outer pixel edges span the field of view.
+    // A swept line: within its sheet (angle phi_v about x) a pinhole row; sheets in equal angle steps.
+    const double step = c.vfov_deg * M_PI / 180.0 / c.height;
     for (const auto& [u, v] : {std::pair<int, int>{0, 0}, {c.width - 1, 0}, {c.width / 3, c.height - 1}, {7, 5}}) {
+      CAPTURE(u, v);
       const Eigen::Vector3d d = sensor.CalcPixelRay(u, v);
       CHECK(d.z() == 1.0);
-      CHECK(k.fx * d.x() + k.cx == Approx(u + 0.5).epsilon(1e-12));
-      CHECK(k.fy * d.y() + k.cy == Approx(v + 0.5).epsilon(1e-12));
+      if (swept) {
+        const double phi = std::atan(d.y());
+        CHECK(phi == Approx((v + 0.5 - c.height / 2.0) * step).epsilon(1e-12));
+        CHECK(k.fx * d.x() * std::cos(phi) + k.cx == Approx(u + 0.5).epsilon(1e-12));
+        // The ray lies in the sheet through x tilted by phi: orthogonal to (0, cos phi, -sin phi).
+        CHECK(std::abs(d.dot(Eigen::Vector3d(0, std::cos(phi), -std::sin(phi)))) < 1e-15);
+      } else {
+        CHECK(k.fx * d.x() + k.cx == Approx(u + 0.5).epsilon(1e-12));
+        CHECK(k.fy * d.y() + k.cy == Approx(v + 0.5).epsilon(1e-12));
+      }
     }
-    const double half_h = std::atan((sensor.CalcPixelRay(c.width - 1, 0).x() + 0.5 / k.fx));
+    const double half_h = std::atan((sensor.CalcPixelRay(c.width - 1, c.height / 2).x() *
+                                         (swept ? std::cos(std::atan(sensor.CalcPixelRay(0, c.height / 2).y())) : 1.0) +
+                                     0.5 / k.fx));
     CHECK(2 * half_h * 180 / M_PI == Approx(c.hfov_deg).epsilon(1e-12));
-    const double half_v = std::atan((sensor.CalcPixelRay(0, c.height - 1).y() + 0.5 / k.fy));
+    const double last_y = sensor.CalcPixelRay(0, c.height - 1).y();
+    const double half_v = swept ? std::atan(last_y) + 0.5 * step : std::atan(last_y + 0.5 / k.fy);
     CHECK(2 * half_v * 180 / M_PI == Approx(c.vfov_deg).epsilon(1e-12));
+    if (swept) {
+      // Consecutive lines are one sweep step apart.
+      for (int v = 1; v < c.height; ++v) {
+        const double dphi = std::atan(sensor.CalcPixelRay(3, v).y()) - std::atan(sensor.CalcPixelRay(3, v - 1).y());
+        if (std::abs(dphi - step) > 1e-12) FAIL_CHECK("line " << v << " is " << dphi << " rad from the previous one");
+      }
+    }
     // Optical frame: x right (u grows with x), y down (v grows with y).
     CHECK(sensor.CalcPixelRay(c.width - 1, 0).x() > 0);
     CHECK(sensor.CalcPixelRay(0, c.height - 1).y() > 0);

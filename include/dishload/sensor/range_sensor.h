@@ -31,7 +31,8 @@ struct SceneMesh {
   Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
 };
 
-/// Pinhole intrinsics in pixels (see sensor_config.h): pixel centres at u + 0.5, v + 0.5.
+/// Pinhole intrinsics in pixels (see sensor_config.h): pixel centres at u + 0.5, v + 0.5. For a swept laser
+/// line (RangeSensorKind::kLaserLine) fx and cx hold along each line; fy and cy do not apply.
 struct PinholeIntrinsics {
   int width{0}, height{0};
   double fx{0}, fy{0}, cx{0}, cy{0};
@@ -60,7 +61,8 @@ class RangeSensor {
   const RangeSensorConfig& config() const { return config_; }
   const PinholeIntrinsics& intrinsics() const { return intrinsics_; }
 
-  /// Direction d_S of pixel (u, v) in S, scaled so that its z component is 1 (depth = ray parameter).
+  /// Direction d_S of pixel (u, v) in S, scaled so that its z component is 1 (depth = ray parameter); pinhole
+  /// or swept line as sensor_config.h describes.
   Eigen::Vector3d CalcPixelRay(int u, int v) const;
 
   /// Ray casts `scene` from X_WS. `view` selects the noise stream (see sensor_config.h), so repeated views

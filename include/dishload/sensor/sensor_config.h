@@ -6,8 +6,11 @@
 /// x right, y down). Pixel (u, v), u in [0, width) along x and v in [0, height) along y, looks along
 ///   d_S = ((u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy, 1),  cx = width / 2, cy = height / 2,
 ///   fx = (width / 2) / tan(hfov / 2),  fy = (height / 2) / tan(vfov / 2).
-/// The laser line scanner is the same grid read as `height` scan lines of `width` samples each (line v is
-/// the laser sheet at the v-th step of the sweep), so all three kinds share one projection.
+/// The laser line scanner (kind kLaserLine) is swept instead: it takes `height` scan lines of `width`
+/// samples each; line v is the laser sheet through S's x axis tilted down by the sweep angle
+///   phi_v = (v + 0.5 - height / 2) vfov / height   (equal angle steps over vfov),
+/// sampled like a pinhole row within the sheet: d_S = (x_u / cos phi_v, tan phi_v, 1), x_u = (u + 0.5 - cx) / fx.
+/// fy and cy do not apply to it.
 ///
 /// Noise. The measured depth is z + sigma(z) n with n a standard normal deviate and
 ///   sigma(z) = noise_std_constant + noise_std_linear z + noise_std_quadratic z^2   (metres, z in metres),
@@ -23,7 +26,8 @@
 
 namespace dishload {
 
-/// What kind of instrument the parameters describe (informative; the model above is common to all).
+/// What kind of instrument the parameters describe: kLaserLine selects the swept projection above, the
+/// others the pinhole grid; noise and flying pixels follow the parameters alone.
 enum class RangeSensorKind { kTimeOfFlight, kStereo, kLaserLine };
 
 const char* ToString(RangeSensorKind kind);
