@@ -16,7 +16,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "common/test_util.h"
+#include "common/run_app.h"
 #include "dishload/learn/training_data.h"
 
 extern char** environ;
@@ -25,26 +25,11 @@ namespace fs = std::filesystem;
 using namespace dishload;
 
 namespace {
-struct RunResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
+using RunResult = test::AppRun;
+using test::RunCommand;
+using test::Slurp;
 
-std::string Exe(const std::string& name = "gen_training") { return std::string(DISHLOAD_BINARY_DIR) + "/apps/" + name; }
-
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-RunResult RunCommand(const std::string& command, const std::string& tag) {
-  const std::string log =
-      test::ScratchDir() + "/gen_training_" + std::to_string(std::hash<std::string>{}(command + tag)) + ".log";
-  const int status = std::system((command + " > " + log + " 2>&1").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(log)};
-}
+std::string Exe(const std::string& name = "gen_training") { return test::AppPath(name); }
 
 RunResult RunApp(const std::string& args) { return RunCommand(Exe() + " " + args, ""); }
 

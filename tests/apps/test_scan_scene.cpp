@@ -10,7 +10,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "common/test_util.h"
+#include "common/run_app.h"
 #include "dishload/core/file_util.h"
 #include "dishload/geometry/cloud_io.h"
 #include "dishload/core/log.h"
@@ -18,21 +18,8 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct ScanRun {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-ScanRun RunScanScene(const std::string& args) {
-  const std::string exe = std::string(DISHLOAD_BINARY_DIR) + "/apps/scan_scene";
-  const std::string log = dishload::test::ScratchDir() + "/scan_scene_" +
-                          std::to_string(std::hash<std::string>{}(args)) + ".log";
-  const int status = std::system((exe + " " + args + " > " + log + " 2>&1").c_str());
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
+using ScanRun = dishload::test::AppRun;
+ScanRun RunScanScene(const std::string& args) { return dishload::test::RunApp("scan_scene", args); }
 }  // namespace
 
 TEST_CASE("scan_scene: turntable views of a plate write PNG and PCD per view", "[apps][sensor]") {

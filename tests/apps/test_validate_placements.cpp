@@ -1,7 +1,5 @@
 // The main job's command line: it runs on the default scene, and bad input gives a clear message, a non-zero
 // exit and no output file.
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -10,32 +8,18 @@
 
 #include <catch2/catch.hpp>
 
-#include "common/test_util.h"
+#include "common/run_app.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-struct RunResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-RunResult RunApp(const std::string& args) {
-  const std::string exe = std::string(DISHLOAD_BINARY_DIR) + "/apps/validate_placements";
-  const std::string log = dishload::test::ScratchDir() + "/validate_placements_" +
-                          std::to_string(std::hash<std::string>{}(args)) + ".log";
-  const int status = std::system((exe + " " + args + " > " + log + " 2>&1").c_str());
-  std::ifstream f(log);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
+dishload::test::AppRun RunApp(const std::string& args) { return dishload::test::RunApp("validate_placements", args); }
 }  // namespace
 
 TEST_CASE("validate_placements: runs on the default scene and writes its CSV", "[apps]") {
   const std::string out = dishload::test::ScratchDir() + "/placements_ok.csv";
   fs::remove(out);
-  const RunResult r = RunApp("--count 2 --threads 1 --out " + out);
+  const dishload::test::AppRun r = RunApp("--count 2 --threads 1 --out " + out);
   CAPTURE(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK(r.output.find("dinner_plate") != std::string::npos);
@@ -59,7 +43,7 @@ TEST_CASE("validate_placements: bad input exits non-zero with a message and writ
                         Case{"--time-step -1", 1, "time_step"}, Case{"--threads -3", 2, "--threads"}}) {
     CAPTURE(c.args);
     fs::remove(out);
-    const RunResult r = RunApp(c.args + " --out " + out);
+    const dishload::test::AppRun r = RunApp(c.args + " --out " + out);
     CAPTURE(r.output);
     CHECK(r.exit_code == c.code);
     CHECK(r.output.find(c.says) != std::string::npos);
@@ -68,7 +52,7 @@ TEST_CASE("validate_placements: bad input exits non-zero with a message and writ
 }
 
 TEST_CASE("validate_placements: --help lists every flag and exits 0", "[apps]") {
-  const RunResult r = RunApp("--help");
+  const dishload::test::AppRun r = RunApp("--help");
   CHECK(r.exit_code == 0);
   for (const char* flag : {"--scene", "--count", "--seed", "--threads", "--clearance", "--time-step", "--out"}) {
     CHECK(r.output.find(flag) != std::string::npos);
