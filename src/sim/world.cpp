@@ -183,6 +183,8 @@ struct World::Impl {
 
   void AddRowsForPair(int a, int b, double mu, double restitution, double h);
   void GatherBodyContacts(int i, double h);
+  double Margin(int i, double h) const;
+  void GatherPairContacts(int i, int j, double h);
   StepReport Step();
 };
 
@@ -225,8 +227,7 @@ void World::Impl::GatherBodyContacts(int i, double h) {
   candidates.clear();
   const Eigen::Isometry3d X_WB = body.state.X_WB();
   const Eigen::Isometry3d X_WM = X_WB * body.X_BM;
-  const double speed_bound = body.state.v_WB.norm() + body.state.w_WB.norm() * body.shape->bounding_radius();
-  const double margin = config.contact_margin + h * speed_bound + h * h * config.gravity.norm();
+  const double margin = Margin(i, h);
   if (env_cloud) {
     const PointCloud& cloud = env_cloud->cloud();
     const Eigen::Isometry3d X_BW = X_WB.inverse();
@@ -261,6 +262,44 @@ void World::Impl::GatherBodyContacts(int i, double h) {
       const Eigen::Vector3d n_W = X_WB.linear() * p.n_W;
       candidates.push_back({ContactKey(p.p_WP, p.n_W, config.contact_cell, -1), X_WB * p.p_WP, n_W,
                             p.signed_distance});
+    }
+  }
+}
+
+double World::Impl::Margin(int i, double h) const {
+  const Body& body = bodies[i];
+  const double speed_bound = body.state.v_WB.norm() + body.state.w_WB.norm() * body.shape->bounding_radius();
+  return config.contact_margin + h * speed_bound + h * h * config.gravity.norm();
+}
+
+// Contacts between bodies i and j: each body's surface samples against the other's level set (or its OBB
+// tree when it has none). The candidates are expressed for body i: the impulse direction n_W pushes i away
+// from j (j's outward normal at a sample of i; minus i's outward normal at a sample of j).
+void World::Impl::GatherPairContacts(int i, int j, double h) {
+  candidates.clear();
+  const double margin = std::max(Margin(i, h), Margin(j, h));
+  for (int side = 0; side < 2; ++side) {
+    const int s_id = side == 0 ? i : j;   // whose samples
+    const int o_id = side == 0 ? j : i;   // whose field
+    const Body& S = bodies[s_id];
+    const Body& O = bodies[o_id];
+    const Eigen::Isometry3d X_WBs = S.state.X_WB();
+    const Eigen::Isometry3d X_BsMo = X_WBs.inverse() * O.state.X_WB() * O.X_BM;
+    const Eigen::Isometry3d X_BiW = bodies[i].state.X_WB().inverse();
+    // p_Bs: a sample of S (in S's frame); no_Bs: O's outward normal there (in S's frame).
+    auto add = [&](int, const Eigen::Vector3d& p_Bs, const Eigen::Vector3d& no_Bs, double gap) {
+      const Eigen::Vector3d p_W = X_WBs * p_Bs;
+      Eigen::Vector3d n_W = X_WBs.linear() * no_Bs;  // pushes S away from O
+      if (s_id != i) n_W = -n_W;                        // expressed for body i
+      const Eigen::Vector3d p_Bi = X_BiW * p_W;
+      const Eigen::Vector3d n_Bi = X_BiW.linear() * n_W;
+      candidates.push_back({ContactKey(p_Bi, n_Bi, config.contact_cell, 2 * o_id + side), p_W, n_W, gap});
+    };
+    if (O.shape->level_set() != nullptr) {
+      QueryLevelSet(S.shape->samples_B(), *O.shape, X_BsMo, margin, add);
+    } else {
+      FindPointsNearMesh(S.shape->samples_B(), O.shape->tree(), X_BsMo, margin, &prox);
+      for (const PointMeshProximity& p : prox) add(p.point, p.p_WP, p.n_W, p.signed_distance);
     }
   }
 }
@@ -307,16 +346,21 @@ void World::Impl::AddRowsForPair(int a, int b, double mu, double restitution, do
 
   const Body& A = bodies[a];
   const Eigen::Matrix3d Ia_inv = InertiaInvW(A);
+  const Body* B = b >= 0 ? &bodies[b] : nullptr;
+  const Eigen::Matrix3d Ib_inv = B != nullptr ? InertiaInvW(*B) : Eigen::Matrix3d::Zero();
   for (int c : chosen) {
     const Candidate& cand = candidates[c];
     const Eigen::Vector3d r_a = cand.p_W - A.state.p_WB;
+    const Eigen::Vector3d r_b = B != nullptr ? Eigen::Vector3d(cand.p_W - B->state.p_WB) : Eigen::Vector3d::Zero();
     const Eigen::Vector3d n = cand.n_W;
     const Eigen::Vector3d t1 = n.unitOrthogonal();
     const Eigen::Vector3d t2 = n.cross(t1);
     const Eigen::Vector3d dirs[3] = {n, t1, t2};
     const int normal_row = static_cast<int>(rows.size());
-    // Approach speed before this step's forces (negative when closing).
-    const double vn_before = n.dot(A.state.v_WB + A.state.w_WB.cross(r_a));
+    // Approach speed before this step's forces (negative when closing): velocity of a's point relative to b's.
+    Eigen::Vector3d v_rel = A.state.v_WB + A.state.w_WB.cross(r_a);
+    if (B != nullptr) v_rel -= B->state.v_WB + B->state.w_WB.cross(r_b);
+    const double vn_before = n.dot(v_rel);
     for (int k = 0; k < 3; ++k) {
       Row row;
       row.a = a;
@@ -326,6 +370,14 @@ void World::Impl::AddRowsForPair(int a, int b, double mu, double restitution, do
       row.MinvJ_a.head<3>() = A.inv_mass * dirs[k];
       row.MinvJ_a.tail<3>() = Ia_inv * row.J_a.tail<3>();
       double diag = row.J_a.dot(row.MinvJ_a);
+      if (B != nullptr) {
+        // Equal and opposite impulse on b at the same point.
+        row.J_b.head<3>() = -dirs[k];
+        row.J_b.tail<3>() = -r_b.cross(dirs[k]);
+        row.MinvJ_b.head<3>() = B->inv_mass * row.J_b.head<3>();
+        row.MinvJ_b.tail<3>() = Ib_inv * row.J_b.tail<3>();
+        diag += row.J_b.dot(row.MinvJ_b);
+      }
       row.diag = diag * (1.0 + config.regularization);
       if (k == 0) {
         if (cand.gap > 0.0) {
@@ -400,6 +452,23 @@ StepReport World::Impl::Step() {
     const double mu = Combine(config.friction_rule, bodies[i].material.friction, env_material.friction);
     const double e = Combine(config.restitution_rule, bodies[i].material.restitution, env_material.restitution);
     AddRowsForPair(i, -1, mu, e, h);
+  }
+  // Body-body contacts, for pairs whose bounding spheres (grown by their margins) overlap.
+  for (int i = 0; i < nb; ++i) {
+    for (int j = i + 1; j < nb; ++j) {
+      const double reach = bodies[i].shape->bounding_radius() + bodies[j].shape->bounding_radius() +
+                           Margin(i, h) + Margin(j, h);
+      if ((bodies[i].state.p_WB - bodies[j].state.p_WB).norm() > reach) continue;
+      GatherPairContacts(i, j, h);
+      total_candidates += static_cast<int>(candidates.size());
+      for (const Candidate& c : candidates) max_pen = std::max(max_pen, -c.gap);
+      if (candidates.empty()) continue;
+      const Eigen::Index needed = static_cast<Eigen::Index>(rows.size()) + 3 * config.max_contacts_per_pair;
+      if (z.size() < needed) z.conservativeResize(needed);
+      const double mu = Combine(config.friction_rule, bodies[i].material.friction, bodies[j].material.friction);
+      const double e = Combine(config.restitution_rule, bodies[i].material.restitution, bodies[j].material.restitution);
+      AddRowsForPair(i, j, mu, e, h);
+    }
   }
   const int nrows = static_cast<int>(rows.size());
   auto kinetic = [&]() {
