@@ -148,19 +148,36 @@ TEST_CASE("registration: GICP recovers the true poses of perturbed turntable vie
   CHECK(registered < 0.004);
 }
 
+TEST_CASE("registration: point-to-point ICP on the same views", "[perception]") {
+  const TableScene scene;
+  const Views v = ScanTable(scene);
+  const RegistrationResult r = RegisterViews(v.views_S, v.X_WS_init, TestConfig(RegistrationMethod::kIcp));
+  for (int k = 1; k < 3; ++k) {
+    const double dt = (r.X_WS[k].translation() - v.X_WS_true[k].translation()).norm();
+    const double da = AngleBetween(r.X_WS[k], v.X_WS_true[k]);
+    CAPTURE(k, dt, da / kDeg);
+    CHECK(dt < 0.015);  // measured 7.8 and 11 mm: worse than GICP, the table plane lets it slide
+    CHECK(da < 1.0 * kDeg);
+  }
+  CHECK(scene.MeanDistance(r.merged_W) < 0.5 * scene.MeanDistance(MergeUnregistered(v, 0.01)));
+}
+
 TEST_CASE("registration: deterministic", "[perception]") {
   const TableScene scene;
   const Views v = ScanTable(scene);
-  RegistrationConfig config = TestConfig(RegistrationMethod::kIcp);
-  config.stages = 2;
-  const RegistrationResult a = RegisterViews(v.views_S, v.X_WS_init, config);
-  const RegistrationResult b = RegisterViews(v.views_S, v.X_WS_init, config);
-  for (int k = 0; k < 3; ++k) {
-    CHECK(a.X_WS[k].matrix() == b.X_WS[k].matrix());
-    CHECK(a.fitness[k] == b.fitness[k]);
+  for (const RegistrationMethod method : {RegistrationMethod::kIcp, RegistrationMethod::kGicp}) {
+    CAPTURE(static_cast<int>(method));
+    RegistrationConfig config = TestConfig(method);
+    config.stages = 2;
+    const RegistrationResult a = RegisterViews(v.views_S, v.X_WS_init, config);
+    const RegistrationResult b = RegisterViews(v.views_S, v.X_WS_init, config);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(a.X_WS[k].matrix() == b.X_WS[k].matrix());
+      CHECK(a.fitness[k] == b.fitness[k]);
+    }
+    REQUIRE(a.merged_W.size() == b.merged_W.size());
+    CHECK(a.merged_W.points == b.merged_W.points);
   }
-  REQUIRE(a.merged_W.size() == b.merged_W.size());
-  CHECK(a.merged_W.points == b.merged_W.points);
 }
 
 TEST_CASE("registration: statistical outlier removal drops injected outliers", "[perception]") {
