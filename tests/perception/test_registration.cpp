@@ -148,6 +148,21 @@ TEST_CASE("registration: GICP recovers the true poses of perturbed turntable vie
   CHECK(registered < 0.004);
 }
 
+TEST_CASE("registration: GICP on bumblebee (stereo) views", "[perception]") {
+  const TableScene scene;
+  const Views v = ScanTable(scene, "bumblebee");
+  const RegistrationResult r = RegisterViews(v.views_S, v.X_WS_init, TestConfig(RegistrationMethod::kGicp));
+  for (int k = 1; k < 3; ++k) {
+    const Vector3d p_WC(0, 0, 0.05);
+    const double dc = (r.X_WS[k] * v.X_WS_true[k].inverse() * p_WC - p_WC).norm();
+    const double da = AngleBetween(r.X_WS[k], v.X_WS_true[k]);
+    CAPTURE(k, dc, da / kDeg);
+    WARN("bumblebee view " << k << ": at the object " << dc * 1e3 << " mm, angle error " << da / kDeg << " deg");
+    CHECK(dc < 0.005);
+    CHECK(da < 1.0 * kDeg);
+  }
+}
+
 TEST_CASE("registration: point-to-point ICP on the same views", "[perception]") {
   const TableScene scene;
   const Views v = ScanTable(scene);
