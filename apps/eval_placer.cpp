@@ -1,0 +1,522 @@
+// eval_placer: the seed paper's section V on our assets. For one scene (dishwasher, rack, object):
+// generates --count examples by simulation (or reads them with --data), splits them 70/30 stratified
+// (--splits times, seeds 1..S), trains logistic regression, a linear and an RBF SVM with cross-validated
+// grid search on the training part, and reports plain and balanced training and prediction error, the class
+// balance, and the expected number of placing points tried (each checked by simulation) until a valid one,
+// in the classifier's order on the held-out candidates against random order ((N+1)/(K+1), metrics.h).
+// Writes the table as Markdown (--md) and JSON (--json), atomically, after everything is computed.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include <omp.h>
+
+#include "common/cli.h"
+#include "dishload/assets/scene.h"
+#include "dishload/core/error.h"
+#include "dishload/core/file_util.h"
+#include "dishload/learn/classifier.h"
+#include "dishload/learn/json.h"
+#include "dishload/learn/metrics.h"
+#include "dishload/learn/training_data.h"
+
+using namespace dishload;
+
+namespace {
+
+std::vector<double> ParseList(const std::string& flag, const std::string& text, std::size_t want) {
+  std::vector<double> v;
+  std::string t = text, item;
+  std::replace(t.begin(), t.end(), ',', ' ');
+  std::istringstream is(t);
+  while (is >> item) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(x)) throw cli::UsageError("--" + flag + ": bad number '" + item + "'");
+    v.push_back(x);
+  }
+  if (v.size() != want) throw cli::UsageError("--" + flag + " needs " + std::to_string(want) + " numbers");
+  return v;
+}
+
+struct Stat {
+  std::vector<double> values;  // finite values only
+  int infinite{0};             // splits where the figure is undefined (no valid held-out candidate)
+  void Add(double v) {
+    if (std::isfinite(v)) {
+      values.push_back(v);
+    } else {
+      ++infinite;
+    }
+  }
+  double Mean() const {
+    double s = 0;
+    for (double v : values) s += v;
+    return values.empty() ? std::nan("") : s / static_cast<double>(values.size());
+  }
+  double Std() const {
+    if (values.empty()) return std::nan("");
+    const double m = Mean();
+    double s = 0;
+    for (double v : values) s += (v - m) * (v - m);
+    return std::sqrt(s / static_cast<double>(values.size()));
+  }
+  json::Value ToJson() const {
+    json::Value o = json::Value::Object();
+    o.Set("mean", values.empty() ? json::Value() : json::Value(Mean()));
+    o.Set("std", values.empty() ? json::Value() : json::Value(Std()));
+    o.Set("min", values.empty() ? json::Value() : json::Value(*std::min_element(values.begin(), values.end())));
+    o.Set("max", values.empty() ? json::Value() : json::Value(*std::max_element(values.begin(), values.end())));
+    o.Set("n", static_cast<int>(values.size()));
+    o.Set("undefined", infinite);
+    return o;
+  }
+  std::string Md(double scale = 1.0, int digits = 1, const char* unit = "") const {
+    if (values.empty()) return "n/a";
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.*f%s ± %.*f", digits, scale * Mean(), unit, digits, scale * Std());
+    std::string s = buf;
+    if (infinite > 0) s += " (" + std::to_string(infinite) + " undef.)";
+    return s;
+  }
+};
+
+struct ModelResult {
+  ModelKind kind;
+  Stat train_error, train_balanced, test_error, test_balanced, picks_ranked, picks_random;
+  std::vector<std::string> params;  // best grid point per split
+};
+
+std::string Params(const TrainerConfig& c) {
+  char buf[96];
+  switch (c.kind) {
+    case ModelKind::kLogistic: std::snprintf(buf, sizeof buf, "lambda=%g", c.logistic.lambda); break;
+    case ModelKind::kLinearSvm: std::snprintf(buf, sizeof buf, "C=%g", c.linear_svm.C); break;
+    case ModelKind::kRbfSvm: std::snprintf(buf, sizeof buf, "C=%g gamma=%g", c.rbf_svm.C, c.rbf_svm.gamma); break;
+  }
+  return buf;
+}
+
+std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
+                                        const std::vector<ModelKind>& kinds, int splits, int tenths,
+                                        ClassWeighting weighting, Stat* test_size_out, Stat* test_valid_out) {
+  const int n = static_cast<int>(X.rows());
+  Stat& test_size = *test_size_out;
+  Stat& test_valid = *test_valid_out;
+  std::vector<ModelResult> results;
+  for (ModelKind k : kinds) results.push_back(ModelResult{k, {}, {}, {}, {}, {}, {}, {}});
+  for (long long s = 1; s <= splits; ++s) {
+    // Stratified split: 10 stratified folds, the first `tenths` held out.
+    const Eigen::VectorXi folds = StratifiedFolds(y, 10, static_cast<std::uint64_t>(s));
+    std::vector<int> tr, te;
+    for (int i = 0; i < n; ++i) (folds(i) < tenths ? te : tr).push_back(i);
+    const Eigen::VectorXi tr_rows = Eigen::Map<const Eigen::VectorXi>(tr.data(), static_cast<int>(tr.size()));
+    const Eigen::VectorXi te_rows = Eigen::Map<const Eigen::VectorXi>(te.data(), static_cast<int>(te.size()));
+    const Eigen::MatrixXd Xtr = SelectRows(X, tr_rows), Xte = SelectRows(X, te_rows);
+    const Eigen::VectorXi ytr = SelectEntries(y, tr_rows), yte = SelectEntries(y, te_rows);
+    test_size.Add(static_cast<double>(te.size()));
+    test_valid.Add(CountPositives(yte));
+    const double random = ExpectedPicksRandom(yte);
+    for (ModelResult& r : results) {
+      TrainerConfig base;
+      base.kind = r.kind;
+      base.weighting = weighting;
+      base.platt = PlattSource::kNone;
+      base.seed = static_cast<std::uint64_t>(s);
+      GridSearchConfig grid;
+      grid.folds = std::min(5, CountPositives(ytr));
+      grid.metric = CvMetric::kBalancedError;
+      grid.seed = static_cast<std::uint64_t>(s);
+      const GridSearchResult best = GridSearch(Xtr, ytr, base, grid);
+      const Classifier model = TrainClassifier(Xtr, ytr, best.best);
+      const ConfusionCounts ctr = Confusion(ytr, model.Predict(Xtr));
+      const ConfusionCounts cte = Confusion(yte, model.Predict(Xte));
+      r.train_error.Add(ctr.Error());
+      r.train_balanced.Add(ctr.BalancedError());
+      r.test_error.Add(cte.Error());
+      r.test_balanced.Add(cte.BalancedError());
+      r.picks_ranked.Add(ExpectedPicksRanked(yte, model.Decision(Xte)));
+      r.picks_random.Add(random);
+      r.params.push_back(Params(best.best));
+    }
+  }
+
+  return results;
+}
+
+// The learning curve as an SVG: left, prediction error (solid) and balanced error (dashed) in % per model;
+// right, expected picks with each classifier (solid) and at random (grey, dashed); x is log10(examples).
+struct CurveLine {
+  std::string label, color;
+  bool dashed;
+  std::vector<std::pair<double, double>> points;  // (examples, value)
+};
+
+std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right) {
+  const double W = 900, H = 380, pw = 360, ph = 260, top = 50;
+  std::ostringstream o;
+  char b[256];
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" "
+    << "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << title << "</text>\n";
+  const auto panel = [&](double x0, const std::vector<CurveLine>& lines, const std::string& ylabel) {
+    double xmin = 1e300, xmax = -1e300, ymax = 0;
+    for (const CurveLine& l : lines) {
+      for (const auto& [x, y] : l.points) {
+        xmin = std::min(xmin, std::log10(x));
+        xmax = std::max(xmax, std::log10(x));
+        if (std::isfinite(y)) ymax = std::max(ymax, y);
+      }
+    }
+    if (xmax <= xmin) xmax = xmin + 1;
+    ymax = ymax > 0 ? ymax * 1.1 : 1;
+    const auto X = [&](double x) { return x0 + (std::log10(x) - xmin) / (xmax - xmin) * pw; };
+    const auto Y = [&](double y) { return top + ph - y / ymax * ph; };
+    std::snprintf(b, sizeof b, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n",
+                  x0, top, pw, ph);
+    o << b;
+    for (int t = 0; t <= 4; ++t) {
+      const double y = ymax * t / 4;
+      std::snprintf(b, sizeof b, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%.3g</text>\n", x0 - 4, Y(y) + 4, y);
+      o << b;
+    }
+    std::vector<double> xs;
+    for (const auto& [x, y] : lines.front().points) xs.push_back(x);
+    for (double x : xs) {
+      std::snprintf(b, sizeof b, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>\n", X(x), top + ph + 16, x);
+      o << b;
+    }
+    std::snprintf(b, sizeof b, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">examples (log scale)</text>\n",
+                  x0 + pw / 2, top + ph + 34);
+    o << b;
+    std::snprintf(b, sizeof b, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n", x0 + pw / 2, top - 8,
+                  ylabel.c_str());
+    o << b;
+    int row = 0;
+    for (const CurveLine& l : lines) {
+      o << "<polyline fill=\"none\" stroke=\"" << l.color << "\" stroke-width=\"2\"" << (l.dashed ? " stroke-dasharray=\"6,4\"" : "")
+        << " points=\"";
+      for (const auto& [x, y] : l.points) {
+        if (!std::isfinite(y)) continue;
+        std::snprintf(b, sizeof b, "%.1f,%.1f ", X(x), Y(y));
+        o << b;
+      }
+      o << "\"/>\n";
+      for (const auto& [x, y] : l.points) {
+        if (!std::isfinite(y)) continue;
+        std::snprintf(b, sizeof b, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>\n", X(x), Y(y), l.color.c_str());
+        o << b;
+      }
+      const double ly = top + 14 + 15 * row++;
+      std::snprintf(b, sizeof b, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"%s/>"
+                    "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n", x0 + pw - 150, ly - 4, x0 + pw - 130, ly - 4, l.color.c_str(),
+                    l.dashed ? " stroke-dasharray=\"6,4\"" : "", x0 + pw - 125, ly, l.label.c_str());
+      o << b;
+    }
+  };
+  panel(70, left, "prediction error, % (dashed: balanced)");
+  panel(520, right, "expected picks until a valid one");
+  o << "</svg>\n";
+  return o.str();
+}
+
+int Main(int argc, char** argv) {
+  cli::CommandLine cl("eval_placer",
+                      "Paper section V on one scene: training/prediction error and expected picks (classifier vs "
+                      "random) of the placement classifiers.");
+  cl.AddString("scene", std::string(DISHLOAD_SOURCE_DIR) + "/assets/scenes/default.scene", "scene file");
+  cl.AddString("data", "", "read the examples from this training file (gen_training) instead of generating them");
+  cl.AddInt("count", 340, "examples to generate (the paper's 340)");
+  cl.AddInt("seed", 1, "generation seed (example i depends on (seed, i) only)");
+  cl.AddInt("splits", 5, "70/30 stratified splits, seeds 1..splits; figures are mean ± std over them");
+  cl.AddDouble("test-fraction", 0.3, "held-out fraction, in tenths (0.1 .. 0.5)");
+  cl.AddInt("threads", 0, "OpenMP threads for generation (0: all)");
+  cl.AddString("region", "", "only sample placing points inside this box: 'x0 y0 z0 x1 y1 z1' (m, W)");
+  cl.AddString("models", "logistic,linear_svm,rbf_svm", "comma-separated: logistic, linear_svm, rbf_svm");
+  cl.AddString("weighting", "balanced", "class weights for training: none or balanced");
+  cl.AddString("title", "", "title of the Markdown table (default: container and objects)");
+  cl.AddString("md", "", "write the table as Markdown here");
+  cl.AddString("json", "", "write the results as JSON here");
+  cl.AddString("curve", "", "learning curve: comma-separated example counts (prefixes of the same run), e.g. "
+               "'1000,10000'; the table goes into --md/--json, the plot to --plot");
+  cl.AddString("plot", "", "write the learning curve as an SVG image here");
+  if (!cl.Parse(argc, argv)) return 0;
+
+  const long long count = cl.GetInt("count");
+  if (count < 20 || count > 10000000) {
+    throw cli::UsageError("--count must be in [20, 1e7] (a 70/30 split needs enough examples), got " +
+                          std::to_string(count));
+  }
+  std::vector<int> curve;
+  if (!cl.GetString("curve").empty()) {
+    std::istringstream is(cl.GetString("curve"));
+    std::string item;
+    while (std::getline(is, item, ',')) {
+      char* end = nullptr;
+      const long v = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end != '\0' || v < 20 || v > 10000000) {
+        throw cli::UsageError("--curve: counts must be integers in [20, 1e7], got '" + item + "'");
+      }
+      curve.push_back(static_cast<int>(v));
+    }
+  }
+  if (!cl.GetString("plot").empty() && curve.empty()) throw cli::UsageError("--plot needs --curve");
+  long long generate = count;
+  for (int c : curve) generate = std::max<long long>(generate, c);
+  const long long splits = cl.GetInt("splits");
+  if (splits < 1 || splits > 1000) throw cli::UsageError("--splits must be in [1, 1000]");
+  const int tenths = static_cast<int>(std::lround(cl.GetDouble("test-fraction") * 10));
+  if (tenths < 1 || tenths > 5 || std::abs(cl.GetDouble("test-fraction") * 10 - tenths) > 1e-9) {
+    throw cli::UsageError("--test-fraction must be one of 0.1, 0.2, 0.3, 0.4, 0.5");
+  }
+  const long long threads_flag = cl.GetInt("threads");
+  if (threads_flag < 0 || threads_flag > 1024) throw cli::UsageError("--threads must be in [0, 1024]");
+  const int threads = threads_flag > 0 ? static_cast<int>(threads_flag) : omp_get_max_threads();
+  if (cl.GetInt("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+  const auto seed = static_cast<std::uint64_t>(cl.GetInt("seed"));
+  ClassWeighting weighting = ClassWeighting::kBalanced;
+  if (cl.GetString("weighting") == "none") {
+    weighting = ClassWeighting::kNone;
+  } else if (cl.GetString("weighting") != "balanced") {
+    throw cli::UsageError("--weighting must be none or balanced");
+  }
+  std::vector<ModelKind> kinds;
+  {
+    std::istringstream is(cl.GetString("models"));
+    std::string name;
+    while (std::getline(is, name, ',')) {
+      if (name == "logistic") {
+        kinds.push_back(ModelKind::kLogistic);
+      } else if (name == "linear_svm") {
+        kinds.push_back(ModelKind::kLinearSvm);
+      } else if (name == "rbf_svm") {
+        kinds.push_back(ModelKind::kRbfSvm);
+      } else {
+        throw cli::UsageError("--models: unknown model '" + name + "'");
+      }
+    }
+    if (kinds.empty()) throw cli::UsageError("--models is empty");
+  }
+
+  // The examples.
+  TrainingData data;
+  std::string source;
+  if (!cl.GetString("data").empty()) {
+    data = LoadTrainingData(cl.GetString("data"));
+    source = cl.GetString("data");
+  } else {
+    TrainingOptions options;
+    if (!cl.GetString("region").empty()) {
+      const auto b = ParseList("region", cl.GetString("region"), 6);
+      options.region_lo = Eigen::Vector3d(b[0], b[1], b[2]);
+      options.region_hi = Eigen::Vector3d(b[3], b[4], b[5]);
+    }
+    const Scene scene = LoadScene(cl.GetString("scene"));
+    const auto gen = TrainingGenerator::Create(scene, options);
+    data.header = gen->MakeHeader(seed, static_cast<std::uint64_t>(generate));
+    data.rows.resize(static_cast<std::size_t>(generate));
+    std::printf("eval_placer: generating %lld examples on %s (%s) with %d thread(s)\n", generate, scene.path.c_str(),
+                data.header.container.c_str(), threads);
+    std::fflush(stdout);
+    std::string error;
+    const double t0 = omp_get_wtime();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (long long i = 0; i < generate; ++i) {
+      try {
+        data.rows[static_cast<std::size_t>(i)] = gen->Generate(seed, static_cast<std::uint64_t>(i));
+      } catch (const std::exception& e) {
+#pragma omp critical(eval_placer_error)
+        if (error.empty()) error = "example " + std::to_string(i) + ": " + e.what();
+      }
+    }
+    if (!error.empty()) throw Error(error);
+    std::printf("generated in %.1f s\n", omp_get_wtime() - t0);
+    source = scene.path;
+  }
+  const int all = static_cast<int>(data.rows.size());
+  // The main table: the first --count examples (all of a --data file unless --count is given).
+  const int n = !cl.GetString("data").empty() && !cl.Given("count") ? all : static_cast<int>(count);
+  if (n < 20) throw InvalidInput("need at least 20 examples for a split, have " + std::to_string(n));
+  for (int c : curve) {
+    if (c > all) throw InvalidInput("--curve " + std::to_string(c) + ": only " + std::to_string(all) + " examples");
+  }
+  if (n > all) throw InvalidInput("--count " + std::to_string(n) + ": only " + std::to_string(all) + " examples");
+  Eigen::MatrixXd X_all(all, kNumPlacementFeatures);
+  Eigen::VectorXi y_all(all);
+  std::map<std::string, int> reasons;
+  for (int i = 0; i < all; ++i) {
+    X_all.row(i) = data.rows[static_cast<std::size_t>(i)].features.transpose();
+    y_all(i) = data.rows[static_cast<std::size_t>(i)].label;
+    if (i < n) ++reasons[ToString(data.rows[static_cast<std::size_t>(i)].reason)];
+  }
+  const Eigen::MatrixXd X = X_all.topRows(n);
+  const Eigen::VectorXi y = y_all.head(n);
+  const int valid = CountPositives(y);
+  for (int c : curve) {
+    const int v = CountPositives(y_all.head(c));
+    if (v < 4 || c - v < 4) {
+      throw InvalidInput("--curve " + std::to_string(c) + ": too few examples of one class (" + std::to_string(v) +
+                         " valid)");
+    }
+  }
+  std::string objects;
+  for (const std::string& o : data.header.objects) objects += (objects.empty() ? "" : ",") + o;
+  std::printf("%d examples, %d valid (%.1f%%)\n", n, valid, 100.0 * valid / n);
+  // Both parts of every split need both classes, and the training part enough positives for 2 folds.
+  if (valid < 4 || n - valid < 4) {
+    throw InvalidInput("too few examples of one class for a stratified split and cross-validation: " +
+                       std::to_string(valid) + " valid and " + std::to_string(n - valid) +
+                       " invalid (need >= 4 of each; generate more with --count)");
+  }
+
+  Stat test_size, test_valid;
+  const std::vector<ModelResult> results =
+      EvaluateSplits(X, y, kinds, static_cast<int>(splits), tenths, weighting, &test_size, &test_valid);
+  struct CurvePoint {
+    int n;
+    int valid;
+    std::vector<ModelResult> results;
+  };
+  std::vector<CurvePoint> curve_points;
+  for (int c : curve) {
+    const Eigen::MatrixXd Xc = X_all.topRows(c);
+    const Eigen::VectorXi yc = y_all.head(c);
+    std::printf("learning curve: %d examples\n", c);
+    std::fflush(stdout);
+    Stat a, b;
+    curve_points.push_back({c, CountPositives(yc),
+                            EvaluateSplits(Xc, yc, kinds, static_cast<int>(splits), tenths, weighting, &a, &b)});
+  }
+  // "always invalid" baseline: plain error = valid fraction, balanced error 0.5.
+  const double always_invalid_error = static_cast<double>(valid) / n;
+  const std::string title =
+      cl.GetString("title").empty() ? data.header.container + ", " + objects : cl.GetString("title");
+  std::ostringstream md;
+  md << "### " << title << "\n\n";
+  md << n << " examples (" << source << ", seed " << data.header.seed << "), " << valid << " valid ("
+     << std::to_string(100.0 * valid / n).substr(0, 4) << "%); outcomes:";
+  for (const auto& [name, c] : reasons) md << " " << name << " " << c;
+  md << ". " << splits << " stratified " << (10 - tenths) * 10 << "/" << tenths * 10
+     << " splits; held-out candidates " << test_size.Md(1, 0) << ", of them valid " << test_valid.Md(1, 1)
+     << ". Mean ± std over the splits. \"Always invalid\" would have a plain error of "
+     << std::to_string(100.0 * always_invalid_error).substr(0, 4) << "% and a balanced error of 50%.\n\n";
+  md << "| model | train err | train bal. err | pred. err | pred. bal. err | picks (classifier) | picks (random) |\n";
+  md << "|---|---|---|---|---|---|---|\n";
+  for (const ModelResult& r : results) {
+    md << "| " << ToString(r.kind) << " | " << r.train_error.Md(100, 1, "%") << " | "
+       << r.train_balanced.Md(100, 1, "%") << " | " << r.test_error.Md(100, 1, "%") << " | "
+       << r.test_balanced.Md(100, 1, "%") << " | " << r.picks_ranked.Md(1, 2) << " | " << r.picks_random.Md(1, 2)
+       << " |\n";
+  }
+  md << "| paper, dinner plate | 7% | – | 12% | – | 2.6 | 5.7 |\n";
+  md << "| paper, bowl | 4.6% | – | 8% | – | 3.1 | 15.4 |\n";
+
+  json::Value root = json::Value::Object();
+  root.Set("source", source);
+  root.Set("container", data.header.container);
+  root.Set("objects", objects);
+  root.Set("seed", static_cast<double>(data.header.seed));
+  root.Set("count", n);
+  json::Value balance = json::Value::Object();
+  balance.Set("valid", valid);
+  balance.Set("invalid", n - valid);
+  balance.Set("valid_fraction", static_cast<double>(valid) / n);
+  json::Value rs = json::Value::Object();
+  for (const auto& [name, c] : reasons) rs.Set(name, c);
+  balance.Set("reasons", rs);
+  balance.Set("always_invalid_error", always_invalid_error);
+  root.Set("class_balance", balance);
+  root.Set("splits", static_cast<int>(splits));
+  root.Set("test_fraction", tenths / 10.0);
+  root.Set("weighting", cl.GetString("weighting"));
+  root.Set("test_size", test_size.ToJson());
+  root.Set("test_valid", test_valid.ToJson());
+  json::Value models = json::Value::Array();
+  for (const ModelResult& r : results) {
+    json::Value m = json::Value::Object();
+    m.Set("model", ToString(r.kind));
+    m.Set("train_error", r.train_error.ToJson());
+    m.Set("train_balanced_error", r.train_balanced.ToJson());
+    m.Set("prediction_error", r.test_error.ToJson());
+    m.Set("prediction_balanced_error", r.test_balanced.ToJson());
+    m.Set("picks_classifier", r.picks_ranked.ToJson());
+    m.Set("picks_random", r.picks_random.ToJson());
+    json::Value p = json::Value::Array();
+    for (const std::string& s : r.params) p.Push(s);
+    m.Set("best_params", p);
+    models.Push(m);
+  }
+  root.Set("models", models);
+  json::Value paper = json::Value::Object();
+  for (const auto& [name, te, pe, pc, pr] :
+       std::vector<std::tuple<std::string, double, double, double, double>>{{"dinner_plate", 0.07, 0.12, 2.6, 5.7},
+                                                                            {"bowl", 0.046, 0.08, 3.1, 15.4}}) {
+    json::Value o = json::Value::Object();
+    o.Set("train_error", te);
+    o.Set("prediction_error", pe);
+    o.Set("picks_classifier", pc);
+    o.Set("picks_random", pr);
+    paper.Set(name, o);
+  }
+  root.Set("paper", paper);
+
+  std::string svg;
+  if (!curve_points.empty()) {
+    md << "\n#### Learning curve (" << title << ")\n\n| examples | valid | model | pred. err | pred. bal. err | "
+          "picks (classifier) | picks (random) |\n|---|---|---|---|---|---|---|\n";
+    json::Value lc = json::Value::Array();
+    for (const CurvePoint& c : curve_points) {
+      json::Value p = json::Value::Object();
+      p.Set("count", c.n);
+      p.Set("valid", c.valid);
+      json::Value ms = json::Value::Array();
+      for (const ModelResult& r : c.results) {
+        md << "| " << c.n << " | " << c.valid << " | " << ToString(r.kind) << " | " << r.test_error.Md(100, 1, "%")
+           << " | " << r.test_balanced.Md(100, 1, "%") << " | " << r.picks_ranked.Md(1, 2) << " | "
+           << r.picks_random.Md(1, 2) << " |\n";
+        json::Value m = json::Value::Object();
+        m.Set("model", ToString(r.kind));
+        m.Set("train_error", r.train_error.ToJson());
+        m.Set("train_balanced_error", r.train_balanced.ToJson());
+        m.Set("prediction_error", r.test_error.ToJson());
+        m.Set("prediction_balanced_error", r.test_balanced.ToJson());
+        m.Set("picks_classifier", r.picks_ranked.ToJson());
+        m.Set("picks_random", r.picks_random.ToJson());
+        ms.Push(m);
+      }
+      p.Set("models", ms);
+      lc.Push(p);
+    }
+    root.Set("learning_curve", lc);
+    const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c"};
+    std::vector<CurveLine> left, right;
+    for (std::size_t k = 0; k < kinds.size(); ++k) {
+      CurveLine e{ToString(kinds[k]), colors[k % 3], false, {}}, be{ToString(kinds[k]) + " bal.", colors[k % 3], true, {}};
+      CurveLine pk{ToString(kinds[k]), colors[k % 3], false, {}};
+      for (const CurvePoint& c : curve_points) {
+        e.points.emplace_back(c.n, 100 * c.results[k].test_error.Mean());
+        be.points.emplace_back(c.n, 100 * c.results[k].test_balanced.Mean());
+        pk.points.emplace_back(c.n, c.results[k].picks_ranked.Mean());
+      }
+      left.push_back(e);
+      left.push_back(be);
+      right.push_back(pk);
+    }
+    CurveLine rnd{"random", "#7f7f7f", true, {}};
+    for (const CurvePoint& c : curve_points) rnd.points.emplace_back(c.n, c.results[0].picks_random.Mean());
+    right.push_back(rnd);
+    svg = CurveSvg("Learning curve: " + title, left, right);
+  }
+  const std::string text = json::Write(root) + "\n";
+  std::printf("\n%s\n", md.str().c_str());
+  if (!cl.GetString("json").empty()) WriteFileAtomically(cl.GetString("json"), text);
+  if (!cl.GetString("md").empty()) WriteFileAtomically(cl.GetString("md"), md.str());
+  if (!cl.GetString("plot").empty()) WriteFileAtomically(cl.GetString("plot"), svg);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return cli::Run("eval_placer", [&] { return Main(argc, argv); }); }
