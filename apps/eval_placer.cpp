@@ -17,6 +17,7 @@
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
 #include "dishload/core/file_util.h"
+#include "dishload/core/random.h"
 #include "dishload/learn/classifier.h"
 #include "dishload/learn/json.h"
 #include "dishload/learn/metrics.h"
@@ -108,10 +109,26 @@ std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::V
   std::vector<ModelResult> results;
   for (ModelKind k : kinds) results.push_back(ModelResult{k, {}, {}, {}, {}, {}, {}, {}});
   for (long long s = 1; s <= splits; ++s) {
-    // Stratified split: 10 stratified folds, the first `tenths` held out.
-    const Eigen::VectorXi folds = StratifiedFolds(y, 10, static_cast<std::uint64_t>(s));
+    // Stratified split: each class shuffled (Fisher-Yates, Pcg32(split seed)), round(fraction * n_class) of
+    // it held out, at least one and at most n_class - 1 (so both parts hold both classes).
+    Pcg32 rng(static_cast<std::uint64_t>(s));
     std::vector<int> tr, te;
-    for (int i = 0; i < n; ++i) (folds(i) < tenths ? te : tr).push_back(i);
+    for (int label = 0; label <= 1; ++label) {
+      std::vector<int> members;
+      for (int i = 0; i < n; ++i) {
+        if (y(i) == label) members.push_back(i);
+      }
+      for (std::size_t i = members.size(); i > 1; --i) {
+        const auto j = static_cast<std::size_t>(rng.Next() % static_cast<std::uint32_t>(i));
+        std::swap(members[i - 1], members[j]);
+      }
+      const int m = static_cast<int>(members.size());
+      const int held = std::clamp(static_cast<int>(std::lround(tenths / 10.0 * m)), 1, m - 1);
+      te.insert(te.end(), members.begin(), members.begin() + held);
+      tr.insert(tr.end(), members.begin() + held, members.end());
+    }
+    std::sort(te.begin(), te.end());
+    std::sort(tr.begin(), tr.end());
     const Eigen::VectorXi tr_rows = Eigen::Map<const Eigen::VectorXi>(tr.data(), static_cast<int>(tr.size()));
     const Eigen::VectorXi te_rows = Eigen::Map<const Eigen::VectorXi>(te.data(), static_cast<int>(te.size()));
     const Eigen::MatrixXd Xtr = SelectRows(X, tr_rows), Xte = SelectRows(X, te_rows);

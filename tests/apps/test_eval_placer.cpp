@@ -1,0 +1,113 @@
+// eval_placer's command line: a small run writes JSON and Markdown with the expected fields, the random
+// expected-picks figure follows (N+1)/(K+1), thread-count independence, and bad input (a message, a non-zero
+// exit, no output written).
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "common/run_app.h"
+#include "dishload/learn/json.h"
+#include "dishload/learn/metrics.h"
+
+namespace fs = std::filesystem;
+using namespace dishload;
+
+namespace {
+
+std::string Scratch(const std::string& name) {
+  const std::string p = test::ScratchDir() + "/ep_" + name;
+  fs::remove(p);
+  return p;
+}
+
+test::AppRun Eval(const std::string& args) { return test::RunApp("eval_placer", args); }
+
+}  // namespace
+
+TEST_CASE("eval_placer: a small run writes JSON and Markdown with the expected fields", "[apps][eval_placer]") {
+  const std::string js = Scratch("small.json"), md = Scratch("small.md");
+  const auto r = Eval("--count 340 --splits 2 --models logistic,linear_svm --json " + js + " --md " + md);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const json::Value v = json::ReadFile(js);
+  CHECK(v.At("count").AsInt() == 340);
+  CHECK(v.At("splits").AsInt() == 2);
+  const json::Value& balance = v.At("class_balance");
+  const int valid = balance.At("valid").AsInt();
+  CHECK(valid + balance.At("invalid").AsInt() == 340);
+  CHECK(balance.At("always_invalid_error").AsNumber() == Approx(valid / 340.0));
+  CHECK(v.At("test_size").At("mean").AsNumber() == Approx(102).margin(1));
+  REQUIRE(v.At("models").AsArray().size() == 2);
+  for (const json::Value& m : v.At("models").AsArray()) {
+    for (const char* key : {"train_error", "train_balanced_error", "prediction_error", "prediction_balanced_error",
+                            "picks_classifier", "picks_random"}) {
+      CAPTURE(key);
+      REQUIRE(m.Has(key));
+      CHECK(m.At(key).Has("mean"));
+      CHECK(m.At(key).Has("std"));
+    }
+    const double e = m.At("prediction_error").At("mean").AsNumber();
+    CHECK(e >= 0.0);
+    CHECK(e <= 1.0);
+  }
+  CHECK(v.At("paper").At("dinner_plate").At("picks_random").AsNumber() == 5.7);
+  const std::string text = test::Slurp(md);
+  CHECK(text.find("| model | train err | train bal. err | pred. err | pred. bal. err |") != std::string::npos);
+  CHECK(text.find("| logistic |") != std::string::npos);
+  CHECK(text.find("| linear_svm |") != std::string::npos);
+  CHECK(text.find("paper, bowl") != std::string::npos);
+}
+
+TEST_CASE("eval_placer: the random expected picks follow (N+1)/(K+1) of the held-out set", "[apps][eval_placer]") {
+  const std::string js = Scratch("random.json");
+  const auto r = Eval("--count 340 --splits 1 --models logistic --json " + js);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const json::Value v = json::ReadFile(js);
+  const int n = static_cast<int>(v.At("test_size").At("mean").AsNumber());
+  const int k = static_cast<int>(v.At("test_valid").At("mean").AsNumber());
+  REQUIRE(k >= 1);
+  const double picks = v.At("models").AsArray()[0].At("picks_random").At("mean").AsNumber();
+  CHECK(picks == Approx((n + 1.0) / (k + 1.0)));
+  CHECK(picks == Approx(ExpectedPicksRandom(n, k)));
+}
+
+TEST_CASE("eval_placer: 1 and 2 threads give identical output", "[apps][eval_placer]") {
+  const std::string a = Scratch("t1.json"), b = Scratch("t2.json");
+  const auto r1 = Eval("--count 340 --splits 1 --models logistic --threads 1 --json " + a);
+  const auto r2 = Eval("--count 340 --splits 1 --models logistic --threads 2 --json " + b);
+  REQUIRE(r1.exit_code == 0);
+  REQUIRE(r2.exit_code == 0);
+  CHECK(test::Slurp(a) == test::Slurp(b));
+}
+
+TEST_CASE("eval_placer: bad input gives a message, a non-zero exit and no output", "[apps][eval_placer]") {
+  const std::string js = Scratch("bad.json"), md = Scratch("bad.md");
+  const std::string out = " --json " + js + " --md " + md;
+  SECTION("missing scene") {
+    const auto r = Eval("--scene /nonexistent/x.scene" + out);
+    CHECK(r.exit_code != 0);
+    CHECK(r.output.find("x.scene") != std::string::npos);
+  }
+  SECTION("--count too small for a split") {
+    const auto r = Eval("--count 10" + out);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("--count") != std::string::npos);
+  }
+  SECTION("too few valid examples") {
+    const auto r = Eval("--count 30" + out);
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find("too few examples of one class") != std::string::npos);
+  }
+  SECTION("a data file of another schema") {
+    const std::string data = Scratch("other.csv");
+    std::ofstream(data) << "a,b,c\n1,2,3\n";
+    const auto r = Eval("--data " + data + out);
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find("other.csv") != std::string::npos);
+  }
+  CHECK_FALSE(fs::exists(js));
+  CHECK_FALSE(fs::exists(md));
+}
