@@ -111,3 +111,18 @@ TEST_CASE("eval_placer: bad input gives a message, a non-zero exit and no output
   CHECK_FALSE(fs::exists(js));
   CHECK_FALSE(fs::exists(md));
 }
+
+TEST_CASE("eval_placer: --curve adds the learning curve to the JSON and --plot writes an SVG", "[apps][eval_placer]") {
+  const std::string js = Scratch("curve.json"), svg = Scratch("curve.svg");
+  const auto r = Eval("--count 340 --splits 1 --models logistic --curve 340 --json " + js + " --plot " + svg);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const json::Value v = json::ReadFile(js);
+  REQUIRE(v.At("learning_curve").AsArray().size() == 1);
+  CHECK(v.At("learning_curve").AsArray()[0].At("count").AsInt() == 340);
+  const std::string image = test::Slurp(svg);
+  CHECK(image.rfind("<svg", 0) == 0);
+  CHECK(image.find("</svg>") != std::string::npos);
+  const auto bad = Eval("--count 340 --plot " + svg);
+  CHECK(bad.exit_code == 2);
+}
