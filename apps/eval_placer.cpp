@@ -27,20 +27,6 @@ using namespace dishload;
 
 namespace {
 
-std::vector<double> ParseList(const std::string& flag, const std::string& text, std::size_t want) {
-  std::vector<double> v;
-  std::string t = text, item;
-  std::replace(t.begin(), t.end(), ',', ' ');
-  std::istringstream is(t);
-  while (is >> item) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (*end != '\0' || !std::isfinite(x)) throw cli::UsageError("--" + flag + ": bad number '" + item + "'");
-    v.push_back(x);
-  }
-  if (v.size() != want) throw cli::UsageError("--" + flag + " needs " + std::to_string(want) + " numbers");
-  return v;
-}
 
 struct Stat {
   std::vector<double> values;  // finite values only
@@ -326,7 +312,7 @@ int Main(int argc, char** argv) {
   } else {
     TrainingOptions options;
     if (!cl.GetString("region").empty()) {
-      const auto b = ParseList("region", cl.GetString("region"), 6);
+      const auto b = cli::ParseNumberList("region", cl.GetString("region"), 6);
       options.region_lo = Eigen::Vector3d(b[0], b[1], b[2]);
       options.region_hi = Eigen::Vector3d(b[3], b[4], b[5]);
     }

@@ -59,24 +59,6 @@ int Size() {
 #endif
 }
 
-std::vector<double> ParseList(const std::string& flag, const std::string& text, std::size_t want = 0) {
-  std::vector<double> v;
-  std::string item;
-  std::string t = text;
-  std::replace(t.begin(), t.end(), ',', ' ');
-  std::istringstream is(t);
-  while (is >> item) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (*end != '\0' || !std::isfinite(x)) throw cli::UsageError("--" + flag + ": bad number '" + item + "'");
-    v.push_back(x);
-  }
-  if (v.empty() || (want > 0 && v.size() != want)) {
-    throw cli::UsageError("--" + flag + " needs " + (want ? std::to_string(want) : std::string("at least one")) +
-                          " numbers, got '" + text + "'");
-  }
-  return v;
-}
 
 void ParseShard(const std::string& text, std::uint32_t* k, std::uint32_t* n) {
   const auto slash = text.find('/');
@@ -299,9 +281,9 @@ int Main(int argc, char** argv) {
   std::uint32_t shard_index = 0, shard_count = 1;
   ParseShard(cl.GetString("shard"), &shard_index, &shard_count);
   TrainingOptions options;
-  options.yaw_deg = ParseList("yaws", cl.GetString("yaws"));
+  options.yaw_deg = cli::ParseNumberList("yaws", cl.GetString("yaws"));
   if (!cl.GetString("region").empty()) {
-    const auto b = ParseList("region", cl.GetString("region"), 6);
+    const auto b = cli::ParseNumberList("region", cl.GetString("region"), 6);
     options.region_lo = Eigen::Vector3d(b[0], b[1], b[2]);
     options.region_hi = Eigen::Vector3d(b[3], b[4], b[5]);
   }

@@ -118,6 +118,21 @@ std::string CommandLine::Help() const {
   return os.str();
 }
 
+std::vector<double> ParseNumberList(const std::string& flag, const std::string& text, std::size_t want) {
+  std::vector<double> v;
+  std::string t = text, item;
+  for (char& c : t) {
+    if (c == ',') c = ' ';
+  }
+  std::istringstream is(t);
+  while (is >> item) v.push_back(ParseDouble(flag, item));
+  if (v.empty() || (want > 0 && v.size() != want)) {
+    throw UsageError("--" + flag + " needs " + (want ? std::to_string(want) : std::string("at least one")) +
+                     " numbers, got '" + text + "'");
+  }
+  return v;
+}
+
 int Run(const std::string& program, const std::function<int()>& body) {
   try {
     return body();

@@ -46,6 +46,10 @@ class CommandLine {
   std::vector<std::string> order_;
 };
 
+/// Parses a comma- or space-separated list of finite numbers given to --flag. `want` > 0 demands exactly
+/// that many; 0 demands at least one. Throws UsageError naming the flag and the text.
+std::vector<double> ParseNumberList(const std::string& flag, const std::string& text, std::size_t want = 0);
+
 /// Runs `body`, printing "program: message" on error. dishload::Error and std::exception exit 1, UsageError
 /// exits 2 (with a hint to --help).
 int Run(const std::string& program, const std::function<int()>& body);

@@ -25,6 +25,7 @@
 
 #include "dishload/core/error.h"
 #include "dishload/core/log.h"
+#include "geometry/pcl_quiet.h"
 
 namespace dishload {
 namespace {
@@ -38,23 +39,7 @@ std::string Extension(const std::string& path) {
 }
 
 // PCL's console verbosity is process-wide; hold it at "always" (i.e. quiet) while one of our calls runs.
-class QuietPcl {
- public:
-  QuietPcl() : lock_(Mutex()), previous_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~QuietPcl() { pcl::console::setVerbosityLevel(previous_); }
-  QuietPcl(const QuietPcl&) = delete;
-  QuietPcl& operator=(const QuietPcl&) = delete;
-
- private:
-  static std::mutex& Mutex() {
-    static std::mutex m;
-    return m;
-  }
-  std::lock_guard<std::mutex> lock_;
-  pcl::console::VERBOSITY_LEVEL previous_;
-};
+using internal::QuietPcl;
 
 bool IsGoodPoint(const PointCloud& cloud, int i) {
   if (!cloud.points[i].allFinite()) return false;
@@ -600,6 +585,11 @@ void SavePointCloud(const std::string& path, const PointCloud& cloud) {
     fs::remove(tmp, ec);
     throw;
   }
+}
+
+std::mutex& internal::QuietPcl::Mutex() {
+  static std::mutex m;
+  return m;
 }
 
 }  // namespace dishload

@@ -26,6 +26,7 @@
 
 #include "dishload/core/error.h"
 #include "dishload/geometry/cloud_ops.h"
+#include "geometry/pcl_quiet.h"
 
 namespace dishload {
 namespace {
@@ -33,23 +34,7 @@ namespace {
 using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
 
 // PCL's console verbosity is process-wide; keep it quiet while one of our calls runs.
-class QuietPcl {
- public:
-  QuietPcl() : lock_(Mutex()), previous_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~QuietPcl() { pcl::console::setVerbosityLevel(previous_); }
-  QuietPcl(const QuietPcl&) = delete;
-  QuietPcl& operator=(const QuietPcl&) = delete;
-
- private:
-  static std::mutex& Mutex() {
-    static std::mutex m;
-    return m;
-  }
-  std::lock_guard<std::mutex> lock_;
-  pcl::console::VERBOSITY_LEVEL previous_;
-};
+using internal::QuietPcl;
 
 void CheckFinite(const PointCloud& cloud, const char* what) {
   for (int i = 0; i < cloud.size(); ++i) {
