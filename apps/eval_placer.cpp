@@ -76,6 +76,19 @@ struct ModelResult {
   std::vector<std::string> params;  // best grid point per split
 };
 
+// The figures of one model, as both JSON outputs write them.
+json::Value ModelJson(const ModelResult& r) {
+  json::Value m = json::Value::Object();
+  m.Set("model", ToString(r.kind));
+  m.Set("train_error", r.train_error.ToJson());
+  m.Set("train_balanced_error", r.train_balanced.ToJson());
+  m.Set("prediction_error", r.test_error.ToJson());
+  m.Set("prediction_balanced_error", r.test_balanced.ToJson());
+  m.Set("picks_classifier", r.picks_ranked.ToJson());
+  m.Set("picks_random", r.picks_random.ToJson());
+  return m;
+}
+
 std::string Params(const TrainerConfig& c) {
   char buf[96];
   switch (c.kind) {
@@ -438,14 +451,7 @@ int Main(int argc, char** argv) {
   root.Set("test_valid", test_valid.ToJson());
   json::Value models = json::Value::Array();
   for (const ModelResult& r : results) {
-    json::Value m = json::Value::Object();
-    m.Set("model", ToString(r.kind));
-    m.Set("train_error", r.train_error.ToJson());
-    m.Set("train_balanced_error", r.train_balanced.ToJson());
-    m.Set("prediction_error", r.test_error.ToJson());
-    m.Set("prediction_balanced_error", r.test_balanced.ToJson());
-    m.Set("picks_classifier", r.picks_ranked.ToJson());
-    m.Set("picks_random", r.picks_random.ToJson());
+    json::Value m = ModelJson(r);
     json::Value p = json::Value::Array();
     for (const std::string& s : r.params) p.Push(s);
     m.Set("best_params", p);
@@ -479,14 +485,7 @@ int Main(int argc, char** argv) {
         md << "| " << c.n << " | " << c.valid << " | " << ToString(r.kind) << " | " << r.test_error.Md(100, 1, "%")
            << " | " << r.test_balanced.Md(100, 1, "%") << " | " << r.picks_ranked.Md(1, 2) << " | "
            << r.picks_random.Md(1, 2) << " |\n";
-        json::Value m = json::Value::Object();
-        m.Set("model", ToString(r.kind));
-        m.Set("train_error", r.train_error.ToJson());
-        m.Set("train_balanced_error", r.train_balanced.ToJson());
-        m.Set("prediction_error", r.test_error.ToJson());
-        m.Set("prediction_balanced_error", r.test_balanced.ToJson());
-        m.Set("picks_classifier", r.picks_ranked.ToJson());
-        m.Set("picks_random", r.picks_random.ToJson());
+        json::Value m = ModelJson(r);
         ms.Push(m);
       }
       p.Set("models", ms);
