@@ -8,3 +8,13 @@ foreach(src ${bench_sources})
   target_compile_definitions(${name} PRIVATE DISHLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   dishload_set_warnings(${name})
 endforeach()
+
+# peer_validate: our side of the peer comparison (bench/peers/run_peers.sh): validates a candidate CSV on one
+# thread and writes labels, times and start poses for the MuJoCo / PyBullet runs.
+if(TARGET dishload_app_common)
+  add_executable(peer_validate ${CMAKE_CURRENT_SOURCE_DIR}/peers/peer_validate.cpp)
+  target_link_libraries(peer_validate PRIVATE dishload dishload_app_common)
+  target_include_directories(peer_validate PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(peer_validate PRIVATE DISHLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  dishload_set_warnings(peer_validate)
+endif()
