@@ -1,12 +1,15 @@
 // How one placement validation's time grows with the container cloud's size and with the object mesh's size.
-// The dinner plate in dishwasher 1's lower rack, the same candidates as bench_validate (uniform points on the
-// rack floor, the paper's four orientations of the standing plate), on one thread:
+// The dinner plate in dishwasher 1's lower rack, on one thread, over `count` candidates that every configuration
+// simulates alike: drawn (alternately near a slot centre between the tines of a plate section, jittered by up to
+// 5 mm, and uniform over the rack floor as in bench_validate; the paper's four orientations of the standing
+// plate in turn) and kept when they are not blocked in the base configuration:
 //  - cloud sweep: the rack resampled by the asset generator's sampler (SampleRackCloud) at 25k, 100k and 400k
 //    points, against the bundled plate mesh (4992 triangles);
 //  - mesh sweep: the plate's profile revolved at 13, 64 (the bundled mesh) and 256 slices (~1k, 5k, 20k
 //    triangles), against the 100k-point cloud.
 // Per configuration: setup (environment tree + curvature, or shape tree + level set), median and p90 wall time
-// per validation over all candidates and over the simulated (not blocked) ones, and time per simulated step.
+// per validation over the kept candidates (and over those simulated there: a few may be blocked in another
+// cloud), time per simulated step, valid count.
 // Ratios are against the 100k cloud with the bundled 64-slice plate, measured in the same run.
 // Usage: bench_validate_scaling [count=32] [seed=1]
 #include <cstdio>
@@ -82,11 +85,21 @@ int main(int argc, char** argv) {
   R_WP.col(2) = Eigen::Vector3d::UnitZ();
   const auto orientations = DefaultOrientations(R_WP * CalcPlacingRotation(ItemClass::kPlate).toRotationMatrix());
   Pcg32 rng(seed);
-  std::vector<Eigen::Vector3d> points;
-  std::vector<Eigen::Matrix3d> R;
-  for (int i = 0; i < count; ++i) {
-    points.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rack.floor_top_z);
-    R.push_back(orientations[i % 4]);
+  std::vector<Eigen::Vector3d> slots;  // between tines j, j+1 of the rows of each section (0-1, 2-3)
+  for (size_t a = 0; a + 1 < rack.rows.size(); a += 2)
+    for (int j = 0; j + 1 < rack.rows[a].count; ++j)
+      slots.push_back(0.25 * (rack.rows[a].CalcFoot(j) + rack.rows[a].CalcFoot(j + 1) + rack.rows[a + 1].CalcFoot(j) +
+                              rack.rows[a + 1].CalcFoot(j + 1)));
+  std::vector<Eigen::Vector3d> pool_points;
+  std::vector<Eigen::Matrix3d> pool_R;
+  for (int i = 0; i < 50 * count; ++i) {
+    if (i % 2 == 0) {
+      const Eigen::Vector3d& s = slots[rng.Below(static_cast<std::uint32_t>(slots.size()))];
+      pool_points.emplace_back(s.x() + rng.Uniform(-0.005, 0.005), s.y() + rng.Uniform(-0.005, 0.005), rack.floor_top_z);
+    } else {
+      pool_points.emplace_back(rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rack.floor_top_z);
+    }
+    pool_R.push_back(orientations[(i / 2) % 4]);
   }
 
   std::map<int, std::shared_ptr<const StaticCloud>> clouds;
@@ -106,6 +119,18 @@ int main(int argc, char** argv) {
     shape_setup[slices] = bench::NowSeconds() - t0;
   }
 
+  // Keep the first `count` candidates that the base configuration (100k cloud, bundled plate) simulates.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Matrix3d> R;
+  {
+    const PlacementValidator base(clouds[100000], {2400, 0.4, 0.0});
+    for (size_t i = 0; i < pool_points.size() && static_cast<int>(points.size()) < count; ++i) {
+      if (base.Validate({shapes[64], {2400, 0.4, 0.0}}, pool_points[i], pool_R[i]).reason == PlacementReason::kBlocked)
+        continue;
+      points.push_back(pool_points[i]);
+      R.push_back(pool_R[i]);
+    }
+  }
   std::vector<Row> rows;
   for (int n : {25000, 100000, 400000})
     rows.push_back(Run("cloud " + std::to_string(n / 1000) + "k", clouds[n], n, shapes[64], cloud_setup[n], points, R));
@@ -114,8 +139,8 @@ int main(int argc, char** argv) {
                        shape_setup[slices], points, R));
   const Row& base = rows[1];  // 100k cloud, bundled plate
 
-  std::printf("bench_validate_scaling: dinner plate in dw1 lower rack, %d candidates per configuration, 1 thread\n",
-              count);
+  std::printf("bench_validate_scaling: dinner plate in dw1 lower rack, %zu candidates per configuration (not blocked in"
+              " the base one), 1 thread\n", points.size());
   std::printf("  %-18s %8s %6s %8s %8s %8s %8s %8s %5s %5s %8s %8s\n", "configuration", "points", "tris", "setup_s",
               "med_ms", "p90_ms", "sim_med", "sim_p90", "simd", "valid", "us/step", "x_base");
   for (const Row& r : rows) {
@@ -127,7 +152,7 @@ int main(int argc, char** argv) {
               " x_base: simulated median / that of the 100k cloud with the 64-slice plate (%d tris, setup %.3f s)\n",
               base.triangles, shape_setup[64]);
   bench::JsonLine json("validate_scaling");
-  json.Add("candidates", count);
+  json.Add("candidates", static_cast<int>(points.size()));
   for (const Row& r : rows) {
     std::string key = r.name;
     for (char& c : key)

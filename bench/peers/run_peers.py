@@ -438,7 +438,8 @@ def main():
     ap.add_argument("--count", type=int, default=256,
                     help="candidates per object unless --objects gives one (half slot, half uniform)")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--vhacd-resolution", type=int, default=100000, help="V-HACD voxel resolution")
+    ap.add_argument("--vhacd-resolution", type=int, default=50000,
+                    help="V-HACD voxel resolution (pybullet.vhacd default: 100000; halved to keep the plate within minutes)")
     ap.add_argument("--objects", default="dinner_plate:dw1/lower:384,cereal_bowl:dw2/upper:384,mug:dw2/upper:128",
                     help="comma-separated object:dishwasher/rack[:count]")
     ap.add_argument("--engines", default="mujoco,pybullet")

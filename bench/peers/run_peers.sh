@@ -17,14 +17,11 @@ python=${PYTHON:-python3}
 pins=(mujoco==4.0.1 pybullet==3.2.7 numpy==2.4.6)
 
 command -v "$python" >/dev/null || { echo "run_peers: $python not found (set PYTHON)" >&2; exit 1; }
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDISHLOAD_BUILD_TESTS=OFF "${launcher[@]}" >/dev/null
-cmake --build "$build" -j2 --target peer_validate
 
 stamp=$venv/.dishload_peers_installed
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "${pins[*]}" ]; then
   echo "run_peers: setting up $venv (${pins[*]})"
+  mkdir -p "$build"
   "$python" -m venv "$venv" || { echo "run_peers: cannot create a venv with $python (install python3-venv)" >&2; exit 1; }
   # Bounded retries and timeouts: without the network pip fails here instead of hanging.
   if ! "$venv/bin/python" -m pip install --disable-pip-version-check --retries 2 --timeout 30 "${pins[@]}"; then
@@ -34,6 +31,10 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "${pins[*]}" ]; then
   fi
   echo "${pins[*]}" > "$stamp"
 fi
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDISHLOAD_BUILD_TESTS=OFF "${launcher[@]}" >/dev/null
+cmake --build "$build" -j2 --target peer_validate
 mkdir -p "$work"
 "$venv/bin/python" -u "$here/bench/peers/run_peers.py" --tool "$build/bench/peer_validate" --assets "$here/assets" \
   --work "$work" "$@" | tee "$work/run.out"
