@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Builds the benchmarks in Release and runs each one, printing its table; the JSON lines are collected in
 # build-bench/bench_results.jsonl. Usage: scripts/run_benchmarks.sh [bench_name ...]
+# Opt-in: DISHLOAD_BENCH_PEERS=1 also runs the peer comparison (bench/peers/run_peers.sh: MuJoCo and PyBullet
+# on the same drops; it needs the network once, for pip) and appends its JSON line.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=$here/build-bench
@@ -17,4 +19,9 @@ for n in "${names[@]}"; do
   "$build/bench/$n" | tee "$build/$n.out"
   grep '^{' "$build/$n.out" | tail -n 1 >> "$build/bench_results.jsonl"
 done
+if [ "${DISHLOAD_BENCH_PEERS:-0}" = 1 ]; then
+  echo "=== validate_peers (bench/peers/run_peers.sh)"
+  DISHLOAD_BENCH_BUILD=$build "$here/bench/peers/run_peers.sh"
+  grep '^{' "$build/peers/run.out" | tail -n 1 >> "$build/bench_results.jsonl"
+fi
 echo "JSON lines: $build/bench_results.jsonl"

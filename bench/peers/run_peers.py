@@ -3,7 +3,8 @@
 
 Run through bench/peers/run_peers.sh (which builds peer_validate and sets up the Python environment). Steps:
  1. candidates: per object, half near slot centres (between the tines of a plate section, at or between pegs),
-    half uniform over the rack's footprint, each at one of the paper's four yaws (0, 45, 90, 135 deg), written
+    a quarter uniform over the rack's floor, a quarter on top of random wires (tips, rims: the points of the
+    scanned cloud a placer would also try), each at one of the paper's four yaws (0, 45, 90, 135 deg), written
     as CSV (id,object,rack,x,y,z,yaw_deg,seed);
  2. ours: peer_validate validates them on one thread against the rack's bundled sampled cloud and writes our
     labels, wall times and the start pose S0 of each drop (clearance and footprint centring as in
@@ -112,8 +113,10 @@ def slot_points(wires):
 
 
 def make_candidates(jobs, seed, assets):
-    """Per (object, rack): count candidates, the even ones near a slot point (jittered by up to 5 mm), the odd
-    ones uniform over the rack footprint inset by 2 cm; yaw cycles through 0, 45, 90, 135 degrees."""
+    """Per (object, rack): count candidates, in turn of four: two near a slot point (jittered by up to 5 mm),
+    one uniform over the rack footprint inset by 2 cm on the floor, one on top of a random wire of the rack
+    (a random point of its axis raised by its radius: drops onto tine and peg tips, rims and walls, as a
+    point of the scanned cloud would give). Yaw: 0, 45, 90, 135 degrees in turn within each kind."""
     rng = np.random.default_rng(seed)
     rows = []
     for obj, rack, count in jobs:
@@ -126,15 +129,19 @@ def make_candidates(jobs, seed, assets):
         lo = np.min([np.minimum(a, b) for a, b, *_ in wires], axis=0)
         hi = np.max([np.maximum(a, b) for a, b, *_ in wires], axis=0)
         for i in range(count):
-            if i % 2 == 0:
+            if i % 4 in (0, 2):
                 s = slots[rng.integers(len(slots))]
-                x, y = s[0] + rng.uniform(-0.005, 0.005), s[1] + rng.uniform(-0.005, 0.005)
-                kind = "slot"
+                p = (s[0] + rng.uniform(-0.005, 0.005), s[1] + rng.uniform(-0.005, 0.005), z)
+                kind, yaw = "slot", 45 * ((i // 2) % 4)
+            elif i % 4 == 1:
+                p = (rng.uniform(lo[0] + 0.02, hi[0] - 0.02), rng.uniform(lo[1] + 0.02, hi[1] - 0.02), z)
+                kind, yaw = "uniform", 45 * ((i // 4) % 4)
             else:
-                x, y = rng.uniform(lo[0] + 0.02, hi[0] - 0.02), rng.uniform(lo[1] + 0.02, hi[1] - 0.02)
-                kind = "uniform"
-            yaw = 45 * ((i // 2) % 4)
-            rows.append((f"{obj}-{i}", obj, rack, float(x), float(y), float(z), yaw, seed, kind))
+                a, b, r, *_ = wires[rng.integers(len(wires))]
+                q = a + rng.uniform(0.0, 1.0) * (b - a)
+                p = (q[0], q[1], q[2] + r)
+                kind, yaw = "wire", 45 * ((i // 4) % 4)
+            rows.append((f"{obj}-{i}", obj, rack, float(p[0]), float(p[1]), float(p[2]), yaw, seed, kind))
     return rows
 
 
@@ -436,11 +443,11 @@ def main():
     ap.add_argument("--assets", required=True)
     ap.add_argument("--work", required=True, help="directory for candidates, results and the V-HACD cache")
     ap.add_argument("--count", type=int, default=256,
-                    help="candidates per object unless --objects gives one (half slot, half uniform)")
+                    help="candidates per object unless --objects gives one (1/2 slot, 1/4 floor, 1/4 wire tops)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--vhacd-resolution", type=int, default=50000,
                     help="V-HACD voxel resolution (pybullet.vhacd default: 100000; halved to keep the plate within minutes)")
-    ap.add_argument("--objects", default="dinner_plate:dw1/lower:384,cereal_bowl:dw2/upper:384,mug:dw2/upper:128",
+    ap.add_argument("--objects", default="dinner_plate:dw1/lower:384,cereal_bowl:dw2/upper:768,mug:dw2/upper:192",
                     help="comma-separated object:dishwasher/rack[:count]")
     ap.add_argument("--engines", default="mujoco,pybullet")
     args = ap.parse_args()
@@ -530,7 +537,7 @@ def main():
             ob[f"{e}_start_penetrating"] = sum(depths[e][i] > cfg["max_start_penetration"] for i in compared)
             agree = sum(res[e][i]["valid"] == (ours[i]["valid"] == "1") for i in compared)
             ob[f"{e}_agree_ours_pct"] = 100.0 * agree / max(1, len(compared))
-            for k in ("slot", "uniform"):
+            for k in ("slot", "uniform", "wire"):
                 sub = [i for i in compared if kind[i] == k]
                 a = sum(res[e][i]["valid"] == (ours[i]["valid"] == "1") for i in sub)
                 ob[f"{e}_agree_ours_{k}_pct"] = 100.0 * a / max(1, len(sub))
@@ -541,7 +548,8 @@ def main():
         per_object_rows.append((obj_name, ob))
     out.close()
 
-    print(f"\nvalidate_peers: candidates {args.objects} (half near slot centres, half uniform; yaws 0/45/90/135),"
+    print(f"\nvalidate_peers: candidates {args.objects} (1/2 near slot centres, 1/4 uniform on the floor, 1/4 on top of"
+          f" wires; yaws 0/45/90/135),"
           f" seed {args.seed}; time step {cfg['time_step']} s; friction {summary['friction_rule']}")
     print("  times are wall ms per validation on one thread (MuJoCo / PyBullet: incl. the Python rest check per step;"
           " 'engine' = mj_step / stepSimulation alone)")

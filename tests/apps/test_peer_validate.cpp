@@ -9,6 +9,8 @@
 
 #include "common/run_app.h"
 
+// Only with the benchmarks built (DISHLOAD_BUILD_BENCH, on by default), which define the tool's target.
+#ifdef DISHLOAD_HAVE_PEER_VALIDATE
 namespace fs = std::filesystem;
 
 namespace {
@@ -22,7 +24,7 @@ std::string Write(const std::string& name, const std::string& text) {
 }  // namespace
 
 TEST_CASE("peer_validate: one candidate gives a label, a start pose and the sidecar", "[apps]") {
-  if (!fs::exists(Tool())) SKIP("peer_validate is not built (DISHLOAD_BUILD_BENCH=OFF)");
+  REQUIRE(fs::exists(Tool()));
   const std::string in = Write("peer_ok.csv",
                                "id,object,rack,x,y,z,yaw_deg,seed\n"
                                "0,mug,dw2/upper,0.0,0.0,0.0,0,1\n");
@@ -41,7 +43,7 @@ TEST_CASE("peer_validate: one candidate gives a label, a start pose and the side
 }
 
 TEST_CASE("peer_validate: bad input exits non-zero with a message and writes nothing", "[apps]") {
-  if (!fs::exists(Tool())) SKIP("peer_validate is not built (DISHLOAD_BUILD_BENCH=OFF)");
+  REQUIRE(fs::exists(Tool()));
   const std::string h = "id,object,rack,x,y,z,yaw_deg,seed\n";
   struct Case {
     std::string name, text, says;
@@ -75,3 +77,4 @@ TEST_CASE("peer_validate: bad input exits non-zero with a message and writes not
   CHECK(u.exit_code == 2);
   CHECK(u.output.find("--candidates and --out are required") != std::string::npos);
 }
+#endif  // DISHLOAD_HAVE_PEER_VALIDATE
