@@ -1,6 +1,6 @@
 // peer_validate: our side of the peer comparison (bench/peers/run_peers.py). Reads a candidate list, runs our
 // PlacementValidator on each candidate on one thread against the rack's bundled sampled cloud, and writes
-// per candidate our label, reason, deviation, wall time and the start pose S0 (so that the peer engines
+// per candidate our label, reason, deviation, wall and thread CPU time and the start pose S0 (so that the peer engines
 // release the object at exactly the same pose), plus a JSON sidecar with everything the peers need to
 // reproduce the drop: mass properties, friction, time step and the rest and acceptance criteria.
 //
@@ -13,6 +13,8 @@
 // rack-slot frame (x along the rack's first tine row, z up), as gen_training and validate_placements use.
 // Friction: the pair coefficient is max(object, rack) (SimConfig::friction_rule = kMax) with the rack at the
 // object's coefficient, so it is the object's manifest coefficient; restitution 0.
+#include <time.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -110,6 +112,13 @@ Eigen::Matrix3d SlotFrame(const Rack& rack) {
 
 std::string Num(double v) { return FormatRoundTrip(v); }
 
+/// CPU time of the calling thread, s: unlike wall time, not inflated by other jobs sharing the cores.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 std::string PoseCsv(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.rotation());
   const Eigen::Vector3d& p = X.translation();
@@ -145,7 +154,7 @@ int Main(int argc, char** argv) {
   std::map<std::string, std::shared_ptr<const RigidShape>> shapes;
   std::map<std::string, double> setup_s;
   std::ostringstream csv, json;
-  csv << "id,object,rack,valid,reason,deviation,rotation_deg,translation_m,steps,sim_time_s,wall_s,max_penetration_m,"
+  csv << "id,object,rack,valid,reason,deviation,rotation_deg,translation_m,steps,sim_time_s,wall_s,cpu_s,max_penetration_m,"
          "s0_x,s0_y,s0_z,s0_qw,s0_qx,s0_qy,s0_qz,final_x,final_y,final_z,final_qw,final_qx,final_qy,final_qz\n";
   for (const Candidate& c : candidates) {
     if (!clouds.count(c.rack)) {
@@ -165,13 +174,13 @@ int Main(int argc, char** argv) {
     const PlacementValidator validator(clouds[c.rack], material, sim, vc);
     const Eigen::Matrix3d R_WM = Eigen::AngleAxisd(c.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                                  SlotFrame(FindRack(dishwashers, c.rack)) * info.q_PO.toRotationMatrix();
-    const double t0 = bench::NowSeconds();
+    const double t0 = bench::NowSeconds(), c0 = ThreadCpuSeconds();
     const PlacementResult r = validator.Validate({shapes[c.object], material}, c.p_WX, R_WM);
-    const double wall = bench::NowSeconds() - t0;
+    const double wall = bench::NowSeconds() - t0, cpu = ThreadCpuSeconds() - c0;
     csv << c.id << ',' << c.object << ',' << c.rack << ',' << (r.valid ? 1 : 0) << ',' << ToString(r.reason) << ','
         << Num(r.deviation) << ',' << Num(r.rotation_angle * 180.0 / M_PI) << ',' << Num(r.translation) << ','
-        << r.steps << ',' << Num(r.sim_time) << ',' << Num(wall) << ',' << Num(r.max_penetration) << ','
-        << PoseCsv(r.X_WM_start) << ',' << PoseCsv(r.X_WM_final) << '\n';
+        << r.steps << ',' << Num(r.sim_time) << ',' << Num(wall) << ',' << Num(cpu) << ',' << Num(r.max_penetration)
+        << ',' << PoseCsv(r.X_WM_start) << ',' << PoseCsv(r.X_WM_final) << '\n';
   }
 
   // The sidecar: per object its mass properties (as our simulator uses them) and the shared criteria.

@@ -180,7 +180,7 @@ def vhacd(pybullet, mesh, cache_dir, resolution):
     pieces and the decomposition time in s (as measured when it was computed)."""
     base = os.path.join(cache_dir, f"{os.path.splitext(os.path.basename(mesh))[0]}_vhacd_r{resolution}")
     if not (os.path.exists(base + ".obj") and os.path.exists(base + ".json")):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         # V-HACD prints its progress on stdout: send it to the log.
         sys.stdout.flush()
         saved = os.dup(1)
@@ -191,10 +191,10 @@ def vhacd(pybullet, mesh, cache_dir, resolution):
             finally:
                 os.dup2(saved, 1)
                 os.close(saved)
-        seconds = time.perf_counter() - t0
+        seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
         os.replace(base + ".tmp.obj", base + ".obj")
         with open(base + ".json", "w") as f:
-            json.dump({"mesh": mesh, "resolution": resolution, "seconds": seconds}, f)
+            json.dump({"mesh": mesh, "resolution": resolution, "seconds": seconds, "cpu_seconds": cpu}, f)
     with open(base + ".json") as f:
         seconds = json.load(f)["seconds"]
     pieces = load_obj_pieces(base + ".obj")
@@ -253,7 +253,7 @@ class RestLoop:
         return "stable" if self.quiet >= self.window else None
 
 
-def finish(cfg, reason, p0, R0, p1, R1, wall, engine, steps):
+def finish(cfg, reason, p0, R0, p1, R1, wall, engine, steps, cpu=float("nan"), engine_cpu=float("nan")):
     if reason != "blocked" and np.all(np.isfinite(p1)) and np.all(np.isfinite(R1)):
         D, angle, dp = deviation(cfg, p0, R0, p1, R1)
     else:
@@ -263,7 +263,8 @@ def finish(cfg, reason, p0, R0, p1, R1, wall, engine, steps):
     if reason == "stable" and not D < 1.0:
         reason = "deviated"
     return {"valid": reason == "stable", "reason": reason, "deviation": D, "rotation_deg": math.degrees(angle),
-            "translation_m": dp, "wall_s": wall, "engine_s": engine, "steps": steps}
+            "translation_m": dp, "wall_s": wall, "engine_s": engine, "steps": steps, "cpu_s": cpu,
+            "engine_cpu_s": engine_cpu}
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -303,7 +304,7 @@ class MujocoRunner:
 
     def validate(self, s0):
         mj, m, d, cfg = self.mj, self.model, self.data, self.cfg
-        t_start = time.perf_counter()
+        t_start, c_start = time.perf_counter(), time.thread_time()
         mj.mj_resetData(m, d)
         d.qpos[0:3] = s0[0:3]
         d.qpos[3:7] = s0[3:7]
@@ -316,11 +317,12 @@ class MujocoRunner:
         depth = max([-d.contact[i].dist for i in range(d.ncon)] + [0.0])
         loop = RestLoop(cfg, self.obj["bounding_radius"], p0)
         mass, I_M, c = self.obj["mass"], self.I_M.tolist(), self.c.tolist()
-        reason, engine, steps = "timeout", 0.0, 0
+        reason, engine, engine_cpu, steps = "timeout", 0.0, 0.0, 0
         for step in range(loop.max_steps):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             mj.mj_step(m, d)
             engine += time.perf_counter() - t0
+            engine_cpu += time.thread_time() - c0
             steps = step + 1
             # Plain floats: numpy on 3-vectors costs more per step than the check itself.
             r = d.xmat[self.body].tolist()
@@ -344,7 +346,8 @@ class MujocoRunner:
                 break
         R1 = d.xmat[self.body].reshape(3, 3).copy()
         p1 = d.xpos[self.body] + R1 @ c
-        return finish(cfg, reason, p0, R0, p1, R1, time.perf_counter() - t_start, engine, steps), depth
+        return finish(cfg, reason, p0, R0, p1, R1, time.perf_counter() - t_start, engine, steps,
+                      time.thread_time() - c_start, engine_cpu), depth
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -389,7 +392,7 @@ class BulletRunner:
 
     def validate(self, s0):
         p, cfg, cid = self.p, self.cfg, self.client
-        t_start = time.perf_counter()
+        t_start, c_start = time.perf_counter(), time.thread_time()
         R_WM0 = quat_to_R(*s0[3:7])
         R0 = R_WM0 @ self.R_MQ
         p0 = np.array(s0[0:3]) + R_WM0 @ self.c
@@ -400,11 +403,12 @@ class BulletRunner:
         depth = max([-q[8] for q in pts] + [0.0])  # reported only, as for MuJoCo
         loop = RestLoop(cfg, self.obj["bounding_radius"], p0)
         mass, I_Q = self.obj["mass"], self.I_Q.tolist()
-        reason, engine, steps = "timeout", 0.0, 0
+        reason, engine, engine_cpu, steps = "timeout", 0.0, 0.0, 0
         for step in range(loop.max_steps):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             p.stepSimulation(physicsClientId=cid)
             engine += time.perf_counter() - t0
+            engine_cpu += time.thread_time() - c0
             steps = step + 1
             pos, q = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
             v, w_W = p.getBaseVelocity(self.body, physicsClientId=cid)
@@ -423,7 +427,8 @@ class BulletRunner:
                 break
         pos, q = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
         R1 = quat_to_R(q[3], q[0], q[1], q[2]) @ self.R_MQ.T  # back to the mesh frame's axes
-        return finish(cfg, reason, p0, R_WM0, np.array(pos), R1, time.perf_counter() - t_start, engine, steps), depth
+        return finish(cfg, reason, p0, R_WM0, np.array(pos), R1, time.perf_counter() - t_start, engine, steps,
+                      time.thread_time() - c_start, engine_cpu), depth
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -488,7 +493,8 @@ def main():
     per_object_rows = []
     results_path = os.path.join(args.work, "peers.csv")
     out = open(results_path, "w")
-    out.write("id,kind,engine,valid,reason,deviation,rotation_deg,translation_m,wall_s,engine_s,steps,start_depth_m\n")
+    out.write("id,kind,engine,valid,reason,deviation,rotation_deg,translation_m,wall_s,engine_s,cpu_s,engine_cpu_s,steps,"
+              "start_depth_m\n")
     for obj_name, rack, _ in jobs:
         obj = cfg["objects"][obj_name]
         dw, rname = rack.split("/")
@@ -516,6 +522,7 @@ def main():
                 x = res[e][cid]
                 out.write(f"{cid},{kind[cid]},{e},{int(x['valid'])},{x['reason']},{x['deviation']:.6g},"
                           f"{x['rotation_deg']:.6g},{x['translation_m']:.6g},{x['wall_s']:.6g},{x['engine_s']:.6g},"
+                          f"{x['cpu_s']:.6g},{x['engine_cpu_s']:.6g},"
                           f"{x['steps']},{depth:.6g}\n")
             if (n + 1) % 16 == 0:
                 print(f"  {n + 1}/{len(ids)}", flush=True)
@@ -525,12 +532,19 @@ def main():
               "triangles": obj["triangles"]}
         t_ours = [float(ours[i]["wall_s"]) for i in compared]
         ob["ours_median_ms"], ob["ours_p90_ms"] = 1e3 * quantile(t_ours, 0.5), 1e3 * quantile(t_ours, 0.9)
+        c_ours = [float(ours[i]["cpu_s"]) for i in compared]
+        ob["ours_cpu_median_ms"] = 1e3 * quantile(c_ours, 0.5)
         ob["ours_valid"] = sum(ours[i]["valid"] == "1" for i in compared)
         for e in runners:
             t = [res[e][i]["wall_s"] for i in compared]
             te = [res[e][i]["engine_s"] for i in compared]
             ob[f"{e}_median_ms"], ob[f"{e}_p90_ms"] = 1e3 * quantile(t, 0.5), 1e3 * quantile(t, 0.9)
             ob[f"{e}_engine_median_ms"] = 1e3 * quantile(te, 0.5)
+            ob[f"{e}_cpu_median_ms"] = 1e3 * quantile([res[e][i]["cpu_s"] for i in compared], 0.5)
+            ob[f"{e}_engine_cpu_median_ms"] = 1e3 * quantile([res[e][i]["engine_cpu_s"] for i in compared], 0.5)
+            ob[f"{e}_cpu_ratio_median"] = ob[f"{e}_cpu_median_ms"] / ob["ours_cpu_median_ms"] if t_ours else float("nan")
+            ob[f"{e}_engine_cpu_ratio_median"] = (ob[f"{e}_engine_cpu_median_ms"] / ob["ours_cpu_median_ms"]
+                                                  if t_ours else float("nan"))
             ob[f"{e}_ratio_median"] = ob[f"{e}_median_ms"] / ob["ours_median_ms"] if t_ours else float("nan")
             ob[f"{e}_engine_ratio_median"] = ob[f"{e}_engine_median_ms"] / ob["ours_median_ms"] if t_ours else float("nan")
             ob[f"{e}_valid"] = sum(res[e][i]["valid"] for i in compared)
@@ -571,6 +585,19 @@ def main():
         for i, ((c, w, f), k) in enumerate(zip(cols, keys)):
             v = ob.get(k)
             cells.append(f"{'-':>{w}}" if v is None else (f"{v:<{w}{f}}" if i <= 1 else f"{v:>{w}{f}}"))
+        print("  " + " ".join(cells))
+    print("  thread CPU ms per validation (median; not inflated by other jobs on the cores):")
+    ccols = [("object", 13), ("ours", 7), ("MJ", 7), ("MJeng", 7), ("PB", 7), ("PBeng", 7), ("MJ/us", 6),
+             ("MJe/us", 6), ("PB/us", 6), ("PBe/us", 6)]
+    ckeys = ["ours_cpu_median_ms", "mujoco_cpu_median_ms", "mujoco_engine_cpu_median_ms", "pybullet_cpu_median_ms",
+             "pybullet_engine_cpu_median_ms", "mujoco_cpu_ratio_median", "mujoco_engine_cpu_ratio_median",
+             "pybullet_cpu_ratio_median", "pybullet_engine_cpu_ratio_median"]
+    print("  " + " ".join(f"{c:>{w}}" if i else f"{c:<{w}}" for i, (c, w) in enumerate(ccols)))
+    for name, ob in per_object_rows:
+        cells = [f"{name:<13}"]
+        for (c, w), k in zip(ccols[1:], ckeys):
+            v = ob.get(k)
+            cells.append(f"{'-':>{w}}" if v is None else f"{v:>{w}.{2 if '/' in c else 1}f}")
         print("  " + " ".join(cells))
     print("  ms per validation, one thread: ours; MJ/PB = MuJoCo/PyBullet wall incl. the per-step Python rest check;"
           " MJeng/PBeng = mj_step/stepSimulation alone; X/us = median ratio to ours; X=Y% = label agreement;"
