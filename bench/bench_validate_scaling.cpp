@@ -9,9 +9,12 @@
 //    triangles), against the 100k-point cloud.
 // Per configuration: setup (environment tree + curvature, or shape tree + level set), median and p90 wall time
 // per validation over the kept candidates (and over those simulated there: a few may be blocked in another
-// cloud), time per simulated step, valid count.
+// cloud), time per simulated step, valid count; the same in thread CPU time (which other jobs sharing the
+// cores do not inflate).
 // Ratios are against the 100k cloud with the bundled 64-slice plate, measured in the same run.
 // Usage: bench_validate_scaling [count=32] [seed=1]
+#include <time.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -27,12 +30,19 @@ using namespace dishload;
 
 namespace {
 
+/// CPU time of the calling thread, s (not inflated by other jobs sharing the cores, unlike wall time).
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 struct Row {
   std::string name;
   int cloud_points{0};
   int triangles{0};
   double setup_s{0.0};
-  double median{0.0}, p90{0.0}, sim_median{0.0}, sim_p90{0.0}, us_per_step{0.0};
+  double median{0.0}, p90{0.0}, sim_median{0.0}, sim_p90{0.0}, us_per_step{0.0}, cpu_median{0.0}, cpu_us_per_step{0.0};
   int simulated{0}, valid{0};
 };
 
@@ -42,17 +52,19 @@ Row Run(const std::string& name, const std::shared_ptr<const StaticCloud>& env, 
   const PlacementObject plate{shape, {2400, 0.4, 0.0}};
   const PlacementValidator validator(env, {2400, 0.4, 0.0});
   Row row{name, cloud_points, static_cast<int>(shape->mesh().triangles.size()), setup_s};
-  std::vector<double> all, simulated;
-  double sim_total = 0.0;
+  std::vector<double> all, simulated, cpu;
+  double sim_total = 0.0, cpu_total = 0.0;
   long steps = 0;
   for (size_t i = 0; i < points.size(); ++i) {
-    const double s = bench::NowSeconds();
+    const double s = bench::NowSeconds(), c = ThreadCpuSeconds();
     const PlacementResult r = validator.Validate(plate, points[i], R[i]);
-    const double t = bench::NowSeconds() - s;
+    const double t = bench::NowSeconds() - s, tc = ThreadCpuSeconds() - c;
     all.push_back(t);
     if (r.reason != PlacementReason::kBlocked) {
       simulated.push_back(t);
+      cpu.push_back(tc);
       sim_total += t;
+      cpu_total += tc;
       steps += r.steps;
     }
     row.valid += r.valid;
@@ -63,6 +75,8 @@ Row Run(const std::string& name, const std::shared_ptr<const StaticCloud>& env, 
   row.sim_p90 = bench::Quantile(simulated, 0.9);
   row.simulated = static_cast<int>(simulated.size());
   row.us_per_step = steps > 0 ? 1e6 * sim_total / steps : 0.0;
+  row.cpu_median = bench::Quantile(cpu, 0.5);
+  row.cpu_us_per_step = steps > 0 ? 1e6 * cpu_total / steps : 0.0;
   return row;
 }
 
@@ -141,15 +155,18 @@ int main(int argc, char** argv) {
 
   std::printf("bench_validate_scaling: dinner plate in dw1 lower rack, %zu candidates per configuration (not blocked in"
               " the base one), 1 thread\n", points.size());
-  std::printf("  %-18s %8s %6s %8s %8s %8s %8s %8s %5s %5s %8s %8s\n", "configuration", "points", "tris", "setup_s",
-              "med_ms", "p90_ms", "sim_med", "sim_p90", "simd", "valid", "us/step", "x_base");
+  std::printf("  %-18s %8s %6s %8s %8s %8s %8s %8s %5s %5s %8s %8s %8s %8s %8s\n", "configuration", "points", "tris",
+              "setup_s", "med_ms", "p90_ms", "sim_med", "sim_p90", "simd", "valid", "us/step", "x_base", "cpu_med",
+              "cpu_us/st", "x_cpu");
   for (const Row& r : rows) {
-    std::printf("  %-18s %8d %6d %8.3f %8.2f %8.2f %8.2f %8.2f %5d %5d %8.1f %8.2f\n", r.name.c_str(), r.cloud_points,
-                r.triangles, r.setup_s, 1e3 * r.median, 1e3 * r.p90, 1e3 * r.sim_median, 1e3 * r.sim_p90, r.simulated,
-                r.valid, r.us_per_step, r.sim_median / base.sim_median);
+    std::printf("  %-18s %8d %6d %8.3f %8.2f %8.2f %8.2f %8.2f %5d %5d %8.1f %8.2f %8.2f %8.1f %8.2f\n", r.name.c_str(),
+                r.cloud_points, r.triangles, r.setup_s, 1e3 * r.median, 1e3 * r.p90, 1e3 * r.sim_median,
+                1e3 * r.sim_p90, r.simulated, r.valid, r.us_per_step, r.sim_median / base.sim_median,
+                1e3 * r.cpu_median, r.cpu_us_per_step, r.cpu_median / base.cpu_median);
   }
   std::printf("  setup_s: environment tree + curvature (cloud rows) or shape tree + level set + samples (plate rows);"
-              " x_base: simulated median / that of the 100k cloud with the 64-slice plate (%d tris, setup %.3f s)\n",
+              " x_base: simulated median / that of the 100k cloud with the 64-slice plate (%d tris, setup %.3f s);"
+              " cpu_*: thread CPU time of the simulated ones, x_cpu its ratio\n",
               base.triangles, shape_setup[64]);
   bench::JsonLine json("validate_scaling");
   json.Add("candidates", static_cast<int>(points.size()));
@@ -165,6 +182,8 @@ int main(int argc, char** argv) {
     json.Add(key + "_sim_p90_ms", 1e3 * r.sim_p90);
     json.Add(key + "_simulated", r.simulated);
     json.Add(key + "_us_per_step", r.us_per_step);
+    json.Add(key + "_cpu_median_ms", 1e3 * r.cpu_median);
+    json.Add(key + "_cpu_us_per_step", r.cpu_us_per_step);
   }
   json.Add("plate_64_slices_setup_s", shape_setup[64]);
   json.Print();
