@@ -4,7 +4,6 @@
 // throw FileError naming the path.
 #include "dishload/geometry/cloud_io.h"
 
-#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -16,7 +15,6 @@
 #include <system_error>
 #include <vector>
 
-#include <unistd.h>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
@@ -24,6 +22,7 @@
 #include <pcl/io/ply_io.h>
 
 #include "dishload/core/error.h"
+#include "dishload/core/file_util.h"
 #include "dishload/core/log.h"
 #include "geometry/pcl_quiet.h"
 
@@ -432,7 +431,7 @@ void AppendDouble(std::string* out, double v) {
   out->append(buf, end);
 }
 
-void WriteXyz(const std::string& tmp, const std::string& path, const PointCloud& cloud) {
+std::string EncodeXyz(const PointCloud& cloud) {
   std::string text = cloud.has_normals() ? "# x y z nx ny nz\n" : "# x y z\n";
   text.reserve(static_cast<std::size_t>(cloud.size()) * (cloud.has_normals() ? 120 : 60));
   for (int i = 0; i < cloud.size(); ++i) {
@@ -448,19 +447,7 @@ void WriteXyz(const std::string& tmp, const std::string& path, const PointCloud&
     }
     text.push_back('\n');
   }
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(path, "cannot open temporary file " + tmp + " for writing");
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw FileError(path, "write to temporary file " + tmp + " failed");
-}
-
-std::string TempPath(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  const fs::path p(path);
-  return (p.parent_path() / ("." + p.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                             std::to_string(counter.fetch_add(1))))
-      .string();
+  return text;
 }
 
 }  // namespace
@@ -552,39 +539,33 @@ void SavePointCloud(const std::string& path, const PointCloud& cloud) {
   if (!parent.empty() && !fs::is_directory(parent, ec)) {
     throw FileError(path, "the directory " + parent.string() + " does not exist");
   }
-  const std::string tmp = TempPath(path);
-  try {
-    if (ext == ".xyz" || ext == ".txt") {
-      WriteXyz(tmp, path, cloud);
-    } else {
-      const pcl::PCLPointCloud2 blob = ToBlob(cloud, ext == ".ply");
-      int rc;
-      {
-        QuietPcl quiet;
-        if (ext == ".pcd") {
-          pcl::PCDWriter writer;
-          rc = writer.writeBinary(tmp, blob);
-        } else if (cloud.empty()) {
-          // PCL's PLY writer refuses an empty cloud; the header alone is a valid PLY file.
-          std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-          out << "ply\nformat binary_little_endian 1.0\nelement vertex 0\n";
-          for (const auto& f : blob.fields) out << "property float " << f.name << "\n";
-          out << "end_header\n";
-          out.close();
-          rc = out ? 0 : -1;
-        } else {
-          pcl::PLYWriter writer;
-          rc = writer.writeBinary(tmp, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), false);
-        }
-      }
-      if (rc < 0) throw FileError(path, "PCL's writer failed on temporary file " + tmp + " (code " + std::to_string(rc) + ")");
-    }
-    fs::rename(tmp, path, ec);
-    if (ec) throw FileError(path, "cannot rename " + tmp + " into place: " + ec.message());
-  } catch (...) {
-    fs::remove(tmp, ec);
-    throw;
+  if (ext == ".xyz" || ext == ".txt") {
+    WriteFileAtomically(path, EncodeXyz(cloud));
+    return;
   }
+  const pcl::PCLPointCloud2 blob = ToBlob(cloud, ext == ".ply");
+  WriteFileAtomically(path, [&](const std::string& tmp) {
+    int rc;
+    {
+      QuietPcl quiet;
+      if (ext == ".pcd") {
+        pcl::PCDWriter writer;
+        rc = writer.writeBinary(tmp, blob);
+      } else if (cloud.empty()) {
+        // PCL's PLY writer refuses an empty cloud; the header alone is a valid PLY file.
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        out << "ply\nformat binary_little_endian 1.0\nelement vertex 0\n";
+        for (const auto& f : blob.fields) out << "property float " << f.name << "\n";
+        out << "end_header\n";
+        out.close();
+        rc = out ? 0 : -1;
+      } else {
+        pcl::PLYWriter writer;
+        rc = writer.writeBinary(tmp, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), false);
+      }
+    }
+    if (rc < 0) throw FileError(path, "PCL's writer failed on temporary file " + tmp + " (code " + std::to_string(rc) + ")");
+  });
 }
 
 std::mutex& internal::QuietPcl::Mutex() {

@@ -18,14 +18,8 @@
 #include <sstream>
 #include <utility>
 
-#if defined(_WIN32)
-#include <io.h>
-#include <process.h>
-#else
-#include <unistd.h>
-#endif
-
 #include "dishload/core/error.h"
+#include "dishload/core/file_util.h"
 
 namespace dishload {
 
@@ -88,22 +82,6 @@ double GetF64(const unsigned char* p) {
   double v = 0.0;
   std::memcpy(&v, &u, sizeof(v));
   return v;
-}
-
-// Process id for unique temporary names, and flushing a stream to the disk before the rename.
-int ProcessId() {
-#if defined(_WIN32)
-  return _getpid();
-#else
-  return static_cast<int>(::getpid());
-#endif
-}
-bool SyncToDisk(std::FILE* f) {
-#if defined(_WIN32)
-  return _commit(_fileno(f)) == 0;
-#else
-  return ::fsync(::fileno(f)) == 0;
-#endif
 }
 
 std::string Hex(std::uint64_t v) {
@@ -395,25 +373,7 @@ void LevelSetField::Save(const std::string& path) const {
   }
   PutU64(&buf, Fnv1a(buf.data(), buf.size()));
 
-  // Unique temporary name in the same directory (rename is atomic only within one file system).
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(ProcessId()) + "." + std::to_string(counter++);
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw FileError(path, "cannot create temporary file " + tmp + ": " + std::strerror(errno));
-  const bool written = std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
-  const bool flushed = std::fflush(f) == 0 && SyncToDisk(f);
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !flushed || !closed) {
-    const std::string why = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw FileError(path, "writing temporary file " + tmp + " failed: " + why);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw FileError(path, "cannot rename " + tmp + " over it: " + ec.message());
-  }
+  WriteFileAtomically(path, std::string(buf.begin(), buf.end()));
 }
 
 LevelSetField LevelSetField::Load(const std::string& path) {

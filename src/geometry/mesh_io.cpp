@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -22,9 +21,9 @@
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
-#include <unistd.h>
 
 #include "dishload/core/error.h"
+#include "dishload/core/file_util.h"
 #include "dishload/core/log.h"
 
 namespace dishload {
@@ -764,31 +763,7 @@ void SaveMesh(const std::string& path, const TriangleMesh& mesh) {
   }
   const std::string bytes = ext == ".obj" ? EncodeObj(mesh) : EncodePly(mesh);
 
-  // Write a temporary file next to the target and rename it over the target (atomic on POSIX).
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  {
-    std::FILE* out = std::fopen(tmp.c_str(), "wb");
-    if (out == nullptr) {
-      throw FileError(path, "cannot be written (temporary file " + tmp + "): " + std::strerror(errno));
-    }
-    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size() && std::fflush(out) == 0 &&
-                         ::fsync(::fileno(out)) == 0;  // on disk before the rename makes it visible
-    const int saved_errno = errno;
-    const bool closed = std::fclose(out) == 0;
-    if (!written || !closed) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw FileError(path, "write failed (temporary file " + tmp + "): " + std::strerror(saved_errno));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw FileError(path, "cannot replace the file: " + ec.message());
-  }
+  WriteFileAtomically(path, bytes);
 }
 
 }  // namespace dishload

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include <catch2/catch.hpp>
 
@@ -45,6 +47,50 @@ TEST_CASE("file_util: a write into a missing directory throws FileError naming t
   } catch (const dishload::FileError& e) {
     CHECK(e.path() == path);
   }
+}
+
+TEST_CASE("file_util: a failing writer leaves the old file whole and no temporary behind", "[core][file]") {
+  const std::string dir = dishload::test::ScratchDir() + "/file_util_writer";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = dir + "/out.bin";
+  dishload::WriteFileAtomically(path, "old\n");
+  // The writer gets a hidden temporary path in the same directory and writes half a file, then fails.
+  std::string seen;
+  CHECK_THROWS_AS(dishload::WriteFileAtomically(path,
+                                                [&](const std::string& tmp) {
+                                                  seen = tmp;
+                                                  std::ofstream(tmp) << "half";
+                                                  throw std::runtime_error("writer failed");
+                                                }),
+                  std::runtime_error);
+  CHECK(fs::path(seen).parent_path() == fs::path(path).parent_path());
+  CHECK(fs::path(seen).filename().string().rfind(".out.bin.tmp.", 0) == 0);
+  CHECK(Slurp(path) == "old\n");
+  // A writer that creates nothing is a FileError naming the target.
+  try {
+    dishload::WriteFileAtomically(path, [](const std::string&) {});
+    FAIL("no exception");
+  } catch (const dishload::FileError& e) {
+    CHECK(e.path() == path);
+  }
+  CHECK(Slurp(path) == "old\n");
+  // A writer that succeeds replaces the file.
+  dishload::WriteFileAtomically(path, [](const std::string& tmp) { std::ofstream(tmp) << "new\n"; });
+  CHECK(Slurp(path) == "new\n");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename() != "out.bin";
+  CHECK(entries == 0);
+  // Two calls never share a temporary name (threads of one process).
+  std::string first, second;
+  dishload::WriteFileAtomically(path, [&](const std::string& tmp) { first = tmp; std::ofstream(tmp) << "a"; });
+  dishload::WriteFileAtomically(path, [&](const std::string& tmp) { second = tmp; std::ofstream(tmp) << "b"; });
+  CHECK(first != second);
+  // A directory in the way is a FileError, and the directory survives.
+  const std::string sub = dir + "/sub";
+  fs::create_directories(sub);
+  CHECK_THROWS_AS(dishload::WriteFileAtomically(sub, "x"), dishload::FileError);
+  CHECK(fs::is_directory(sub));
 }
 
 TEST_CASE("file_util: FormatRoundTrip reads back exactly", "[core][file]") {
