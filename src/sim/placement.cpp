@@ -18,6 +18,7 @@ const char* ToString(PlacementReason reason) {
     case PlacementReason::kTimeout: return "timeout";
     case PlacementReason::kDiverged: return "diverged";
     case PlacementReason::kBlocked: return "blocked";
+    case PlacementReason::kOutside: return "outside";
   }
   return "unknown";
 }
@@ -34,6 +35,8 @@ void CheckConfig(const ValidatorConfig& c) {
   DISHLOAD_THROW_UNLESS(c.max_time > 0.0 && std::isfinite(c.max_time),
                         "ValidatorConfig: max_time must be positive, got " << c.max_time);
   DISHLOAD_THROW_UNLESS(c.max_travel > 0.0, "ValidatorConfig: max_travel must be positive, got " << c.max_travel);
+  DISHLOAD_THROW_UNLESS(c.containment_margin >= 0.0,
+                        "ValidatorConfig: containment_margin must be >= 0 (or infinity), got " << c.containment_margin);
   DISHLOAD_THROW_UNLESS(c.max_start_penetration >= 0.0,
                         "ValidatorConfig: max_start_penetration must be >= 0, got " << c.max_start_penetration);
   DISHLOAD_THROW_UNLESS(c.rotation_tolerance > 0.0 && c.rotation_tolerance < M_PI && c.translation_tolerance > 0.0,
@@ -56,6 +59,19 @@ PlacementValidator::PlacementValidator(std::shared_ptr<const StaticCloud> contai
   CheckConfig(config_);
   World probe(sim_);  // validates the sim config now rather than at the first call
   probe.SetEnvironment(cloud_, material_);
+  ComputeHorizontalBox(cloud_->cloud().points);
+}
+
+// The horizontal frame of StartPose: e1 = up.unitOrthogonal(), e2 = up x e1.
+void PlacementValidator::ComputeHorizontalBox(const std::vector<Eigen::Vector3d>& p_W) {
+  const Eigen::Vector3d e1 = config_.up.unitOrthogonal(), e2 = config_.up.cross(e1);
+  box_lo_H_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  box_hi_H_ = -box_lo_H_;
+  for (const Eigen::Vector3d& p : p_W) {
+    const Eigen::Vector2d h(p.dot(e1), p.dot(e2));
+    box_lo_H_ = box_lo_H_.cwiseMin(h);
+    box_hi_H_ = box_hi_H_.cwiseMax(h);
+  }
 }
 
 PlacementValidator::PlacementValidator(std::shared_ptr<const MeshTree> container_W, const PhysicalMaterial& material,
@@ -65,6 +81,7 @@ PlacementValidator::PlacementValidator(std::shared_ptr<const MeshTree> container
   CheckConfig(config_);
   World probe(sim_);
   probe.SetEnvironment(mesh_, material_);
+  ComputeHorizontalBox(mesh_->mesh().vertices);
 }
 
 Eigen::Isometry3d PlacementValidator::StartPose(const RigidShape& shape, const Eigen::Vector3d& p_WX,
@@ -159,6 +176,19 @@ PlacementResult PlacementValidator::Validate(const PlacementObject& object, cons
     result.deviation = std::numeric_limits<double>::infinity();
   }
   if (result.reason == PlacementReason::kStable && !(result.deviation < 1.0)) result.reason = PlacementReason::kDeviated;
+  if (result.reason == PlacementReason::kStable && std::isfinite(config_.containment_margin)) {
+    const Eigen::Vector3d e1 = config_.up.unitOrthogonal(), e2 = config_.up.cross(e1);
+    const Eigen::Vector2d lo = box_lo_H_.array() - config_.containment_margin;
+    const Eigen::Vector2d hi = box_hi_H_.array() + config_.containment_margin;
+    for (const Eigen::Vector3d& v : object.shape->mesh().vertices) {
+      const Eigen::Vector3d p = result.X_WM_final * v;
+      const Eigen::Vector2d h(p.dot(e1), p.dot(e2));
+      if ((h.array() < lo.array()).any() || (h.array() > hi.array()).any()) {
+        result.reason = PlacementReason::kOutside;
+        break;
+      }
+    }
+  }
   result.valid = result.reason == PlacementReason::kStable;
   return result;
 }

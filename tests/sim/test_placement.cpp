@@ -1,6 +1,8 @@
 // The placement validator on the bundled dishwashers and on synthetic wire scenes: stable where a person
 // would put a plate, unstable where it would fall, and no tunnelling through thin tines.
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include <catch2/catch.hpp>
 
@@ -238,4 +240,32 @@ TEST_CASE("placement: random drops of the plate in dishwasher 1 almost always re
   }
   CHECK(20 * timeouts <= std::max(simulated, 20));
   CHECK(simulated > 0);
+}
+
+TEST_CASE("placement: a box resting over the container's edge is kOutside only when containment is on",
+          "[sim][placement]") {
+  // A 20 cm square floor of points; a 10 cm box released so that it overhangs the +x edge by 2 cm (its
+  // centre of mass stays over the floor, so it rests where it was put).
+  const auto floor = StaticCloud::Create(test::PlaneCloud(0.2, 0.004));
+  const PlacementObject box{RigidShape::Create(MakeBox(Eigen::Vector3d(0.1, 0.1, 0.04))), {1000, 0.5, 0.0}};
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  for (const double margin : {std::numeric_limits<double>::infinity(), 0.0, 0.01, 0.03}) {
+    ValidatorConfig config;
+    config.containment_margin = margin;
+    const PlacementValidator v(floor, {1000, 0.5, 0.0}, {}, config);
+    CAPTURE(margin);
+    const PlacementResult inside = v.Validate(box, Eigen::Vector3d(0.0, 0.0, 0.0), I);
+    CHECK(inside.reason == PlacementReason::kStable);
+    CHECK(inside.valid);
+    const PlacementResult over = v.Validate(box, Eigen::Vector3d(0.07, 0.0, 0.0), I);
+    CHECK(over.deviation < 1.0);
+    // Overhang 2 cm beyond the outermost points (x = 0.1): outside for margins below it.
+    const bool outside = margin < 0.02;
+    CHECK(over.reason == (outside ? PlacementReason::kOutside : PlacementReason::kStable));
+    CHECK(over.valid == !outside);
+    CHECK(std::string(ToString(over.reason)) == (outside ? "outside" : "stable"));
+  }
+  ValidatorConfig bad;
+  bad.containment_margin = -0.01;
+  CHECK_THROWS_AS(PlacementValidator(floor, {1000, 0.5, 0.0}, {}, bad), InvalidInput);
 }

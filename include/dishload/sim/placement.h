@@ -16,6 +16,7 @@
 /// displacement of translation_tolerance, sits exactly on the threshold. The displacement is measured at
 /// the centre of mass so that D does not depend on where W's origin is.
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +45,11 @@ struct ValidatorConfig {
   /// m: a start pose that penetrates the container deeper than this is kBlocked without simulating (the
   /// arm would have to push the object through the wires to get it there).
   double max_start_penetration = 0.001;
+  /// m: when finite, a body that comes to rest (deviation below 1) with a mesh vertex outside the
+  /// container's horizontal bounding box (the extent of its cloud points or mesh vertices orthogonal to
+  /// `up`) grown by this margin is kOutside: it hangs over the rack's walls, where the tub walls or the door
+  /// would hit it (for example a bowl balanced on a wall's top wire). Infinity (the default) disables it.
+  double containment_margin = std::numeric_limits<double>::infinity();
 };
 
 enum class PlacementReason {
@@ -53,6 +59,8 @@ enum class PlacementReason {
   kTimeout,      ///< not at rest within max_time
   kDiverged,     ///< the simulation produced a non-finite state or an energy blow-up
   kBlocked,      ///< the object already cuts into the container at its start pose: it cannot be put there
+  kOutside,      ///< came to rest within the deviation threshold but sticking out of the container's horizontal
+                 ///< bounding box by more than containment_margin
 };
 
 /// Human-readable name of a reason ("stable", "deviated", ...).
@@ -108,6 +116,8 @@ class PlacementValidator {
   PhysicalMaterial material_;
   SimConfig sim_;
   ValidatorConfig config_;
+  Eigen::Vector2d box_lo_H_{Eigen::Vector2d::Zero()}, box_hi_H_{Eigen::Vector2d::Zero()};  ///< container, (e1, e2)
+  void ComputeHorizontalBox(const std::vector<Eigen::Vector3d>& p_W);
 };
 
 /// The paper's four orientations: R_base followed by rotations of 0, 45, 90 and 135 degrees about `up`
