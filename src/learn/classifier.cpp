@@ -181,17 +181,17 @@ GridSearchResult GridSearch(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, 
   switch (base.kind) {
     case ModelKind::kLogistic:
       check(grid.lambda_values, "lambda");
-      for (double l : grid.lambda_values) table.push_back({0.0, 0.0, l, 0, 0, 0});
+      for (double l : grid.lambda_values) table.push_back({0.0, 0.0, l, 0, 0, 0, 0});
       break;
     case ModelKind::kLinearSvm:
       check(grid.C_values, "C");
-      for (double C : grid.C_values) table.push_back({C, 0.0, 0.0, 0, 0, 0});
+      for (double C : grid.C_values) table.push_back({C, 0.0, 0.0, 0, 0, 0, 0});
       break;
     case ModelKind::kRbfSvm:
       check(grid.C_values, "C");
       check(grid.gamma_values, "gamma");
       for (double C : grid.C_values)
-        for (double g : grid.gamma_values) table.push_back({C, g, 0.0, 0, 0, 0});
+        for (double g : grid.gamma_values) table.push_back({C, g, 0.0, 0, 0, 0, 0});
       break;
   }
   DISHLOAD_THROW_UNLESS(grid.folds >= 2 && grid.folds <= MinorityCount(y),
@@ -215,24 +215,32 @@ GridSearchResult GridSearch(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, 
   for (int r = 0; r < rows; ++r) {
     try {
       const Eigen::VectorXd f = CrossValidatedDecisions(X, y, configure(table[r]), folds);
-      std::vector<double> err(grid.folds, 0.0), berr(grid.folds, 0.0);
+      std::vector<double> err(grid.folds, 0.0), berr(grid.folds, 0.0), picks(grid.folds, 0.0);
       for (int q = 0; q < grid.folds; ++q) {
         std::vector<int> lab, pred;
+        std::vector<double> dec;
         for (int i = 0; i < y.size(); ++i)
           if (folds[i] == q) {
             lab.push_back(y[i]);
             pred.push_back(f[i] > 0.0 ? 1 : 0);
+            dec.push_back(f[i]);
           }
-        const ConfusionCounts cc = Confusion(Eigen::Map<const Eigen::VectorXi>(lab.data(), lab.size()),
-                                             Eigen::Map<const Eigen::VectorXi>(pred.data(), pred.size()));
+        const Eigen::Map<const Eigen::VectorXi> lab_q(lab.data(), static_cast<Eigen::Index>(lab.size()));
+        const ConfusionCounts cc =
+            Confusion(lab_q, Eigen::Map<const Eigen::VectorXi>(pred.data(), static_cast<Eigen::Index>(pred.size())));
         err[q] = cc.Error();
         berr[q] = cc.BalancedError();
+        // Every fold holds both classes (stratified, folds <= smaller class), so this is finite.
+        picks[q] = ExpectedPicksRanked(lab_q, Eigen::Map<const Eigen::VectorXd>(dec.data(),
+                                                                                  static_cast<Eigen::Index>(dec.size())));
       }
-      double m = 0, mb = 0, v = 0;
+      double m = 0, mb = 0, mp = 0, v = 0;
       for (int q = 0; q < grid.folds; ++q) {
         m += err[q] / grid.folds;
         mb += berr[q] / grid.folds;
+        mp += picks[q] / grid.folds;
       }
+      table[r].mean_picks = mp;
       for (int q = 0; q < grid.folds; ++q) v += (err[q] - m) * (err[q] - m) / grid.folds;
       table[r].mean_error = m;
       table[r].mean_balanced_error = mb;
@@ -247,7 +255,12 @@ GridSearchResult GridSearch(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, 
   GridSearchResult result;
   result.table = table;
   auto score = [&](const GridSearchRow& r) {
-    return grid.metric == CvMetric::kError ? r.mean_error : r.mean_balanced_error;
+    switch (grid.metric) {
+      case CvMetric::kError: return r.mean_error;
+      case CvMetric::kBalancedError: return r.mean_balanced_error;
+      case CvMetric::kExpectedPicks: return r.mean_picks;
+    }
+    return r.mean_balanced_error;
   };
   // "More regularised" ordering for ties: smaller C, then smaller gamma, then larger lambda.
   auto simpler = [](const GridSearchRow& a, const GridSearchRow& b) {

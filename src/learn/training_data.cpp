@@ -127,7 +127,8 @@ void PutRecord(std::string* out, const TrainingRow& r) {
 
 constexpr PlacementReason kReasons[] = {PlacementReason::kStable,  PlacementReason::kDeviated,
                                         PlacementReason::kLeft,    PlacementReason::kTimeout,
-                                        PlacementReason::kDiverged, PlacementReason::kBlocked};
+                                        PlacementReason::kDiverged, PlacementReason::kBlocked,
+                                        PlacementReason::kOutside};
 
 TrainingRow GetRecord(Reader* in, const std::string& path) {
   TrainingRow r;
@@ -514,6 +515,42 @@ std::vector<std::uint64_t> MissingTrainingIndices(std::uint64_t count, std::uint
 
 // ---- generation ----------------------------------------------------------------------------------------
 
+const char* ToString(PlacingPointSet set) {
+  switch (set) {
+    case PlacingPointSet::kAllPoints: return "all_points";
+    case PlacingPointSet::kUpperSurface: return "upper_surface";
+  }
+  return "?";
+}
+
+namespace {
+
+// PlacingPointSet::kUpperSurface for every point of the cloud the index was built on (by original index).
+std::vector<bool> UpperSurface(const HorizontalGridIndex& grid, int n, double radius, double drop) {
+  const int a = grid.vertical_axis(), h1 = (a + 1) % 3, h2 = (a + 2) % 3;
+  const std::vector<Eigen::Vector3d>& pts = grid.ordered_points();
+  const std::vector<int>& ids = grid.ordered_indices();
+  std::vector<bool> upper(static_cast<std::size_t>(n), true);
+  const double r2 = radius * radius;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const Eigen::Vector3d& p = pts[k];
+    const Eigen::Vector2d c(p[h1], p[h2]);
+    bool covered = false;
+    grid.ForEachRunInBox(c - Eigen::Vector2d::Constant(radius), c + Eigen::Vector2d::Constant(radius),
+                         [&](int first, int count) {
+                           for (int j = first; j < first + count && !covered; ++j) {
+                             const Eigen::Vector3d& q = pts[static_cast<std::size_t>(j)];
+                             const double d1 = q[h1] - p[h1], d2 = q[h2] - p[h2];
+                             if (q[a] > p[a] + drop && d1 * d1 + d2 * d2 <= r2) covered = true;
+                           }
+                         });
+    if (covered) upper[static_cast<std::size_t>(ids[k])] = false;
+  }
+  return upper;
+}
+
+}  // namespace
+
 Eigen::Matrix3d CalcSlotFrame(const Scene& scene) {
   for (const Dishwasher& dw : MakeDishwashers()) {
     if (dw.name != scene.dishwasher) continue;
@@ -543,9 +580,19 @@ std::shared_ptr<const TrainingGenerator> TrainingGenerator::Create(const Scene& 
       HorizontalGridIndex::Build(g->cloud_, options.features.vertical_axis));
   g->validator_ = std::make_unique<PlacementValidator>(StaticCloud::Create(g->cloud_), options.container_material,
                                                        options.sim, options.validator);
+  DISHLOAD_THROW_UNLESS(std::isfinite(options.upper_surface_radius) && options.upper_surface_radius > 0 &&
+                            std::isfinite(options.upper_surface_drop) && options.upper_surface_drop >= 0,
+                        "training options: upper_surface_radius " << options.upper_surface_radius
+                                                                  << " must be > 0 and upper_surface_drop "
+                                                                  << options.upper_surface_drop << " >= 0");
+  const std::vector<bool> upper = options.placing_points == PlacingPointSet::kUpperSurface
+                                      ? UpperSurface(*g->grid_, g->cloud_.size(), options.upper_surface_radius,
+                                                     options.upper_surface_drop)
+                                      : std::vector<bool>(static_cast<std::size_t>(g->cloud_.size()), true);
   for (int i = 0; i < g->cloud_.size(); ++i) {
     const Eigen::Vector3d& p = g->cloud_.points[i];
-    if ((p.array() >= options.region_lo.array()).all() && (p.array() <= options.region_hi.array()).all()) {
+    if (upper[static_cast<std::size_t>(i)] && (p.array() >= options.region_lo.array()).all() &&
+        (p.array() <= options.region_hi.array()).all()) {
       g->eligible_.push_back(i);
     }
   }
@@ -589,6 +636,11 @@ std::shared_ptr<const TrainingGenerator> TrainingGenerator::Create(const Scene& 
       << Num(options.region_lo.z()) << " " << Num(options.region_hi.x()) << " " << Num(options.region_hi.y()) << " "
       << Num(options.region_hi.z()) << " (" << g->eligible_.size() << " eligible points)\n";
   cfg << "sampling = object index % n, Pcg32(SplitMix64(seed ^ SplitMix64(index)), index): point, orientation\n";
+  // Only when not the default, so that files made before the option existed keep their config hash.
+  if (options.placing_points != PlacingPointSet::kAllPoints) {
+    cfg << "placing_points = " << ToString(options.placing_points) << ", radius " << Num(options.upper_surface_radius)
+        << ", drop " << Num(options.upper_surface_drop) << "\n";
+  }
   const FeatureConfig& fc = options.features;
   cfg << "features = alpha " << Num(fc.alpha) << ", vertical_axis " << fc.vertical_axis << ", empty_cell "
       << ToString(fc.empty_cell) << ", empty_height " << Num(fc.empty_height) << "\n";
@@ -598,7 +650,7 @@ std::shared_ptr<const TrainingGenerator> TrainingGenerator::Create(const Scene& 
       << Num(vc.rest_energy_delta) << ", rest_window " << Num(vc.rest_window) << ", max_time " << Num(vc.max_time)
       << ", max_travel " << Num(vc.max_travel) << ", rotation_tolerance " << Num(vc.rotation_tolerance)
       << ", translation_tolerance " << Num(vc.translation_tolerance) << ", max_start_penetration "
-      << Num(vc.max_start_penetration) << "\n";
+      << Num(vc.max_start_penetration) << ", containment_margin " << Num(vc.containment_margin) << "\n";
   const SimConfig& sc = options.sim;
   cfg << "sim = gravity " << Num(sc.gravity.x()) << " " << Num(sc.gravity.y()) << " " << Num(sc.gravity.z())
       << ", time_step " << Num(sc.time_step) << ", contact_margin " << Num(sc.contact_margin)

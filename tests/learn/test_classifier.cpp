@@ -176,3 +176,44 @@ TEST_CASE("grid search: picks a sensible C, gamma and lambda", "[learn][cv]") {
     CHECK_THROWS_AS(dishload::GridSearch(p.X, p.y, base, grid), dishload::InvalidInput);
   }
 }
+
+TEST_CASE("grid search: the expected-picks metric is the fold mean of ExpectedPicksRanked and picks its minimum",
+          "[learn][cv]") {
+  Pcg32 rng(dishload::test::TestSeed(46));
+  // Imbalanced classes (about 1 in 6 positive), as placing points are.
+  auto p = dishload::test::GaussianClasses(rng, 240, 5, 1.0, 0.15);
+  TrainerConfig base;
+  base.kind = ModelKind::kLogistic;
+  base.weighting = dishload::ClassWeighting::kBalanced;
+  dishload::GridSearchConfig grid;
+  grid.lambda_values = {1000.0, 1.0, 0.01};
+  grid.folds = 4;
+  grid.metric = dishload::CvMetric::kExpectedPicks;
+  const auto r = dishload::GridSearch(p.X, p.y, base, grid);
+  REQUIRE(r.table.size() == 3);
+  const Eigen::VectorXi folds = dishload::StratifiedFolds(p.y, grid.folds, grid.seed);
+  for (std::size_t g = 0; g < r.table.size(); ++g) {
+    TrainerConfig c = base;
+    c.platt = dishload::PlattSource::kNone;
+    c.logistic.lambda = r.table[g].lambda;
+    const Eigen::VectorXd f = dishload::CrossValidatedDecisions(p.X, p.y, c, folds);
+    double mean = 0;
+    for (int q = 0; q < grid.folds; ++q) {
+      std::vector<int> lab;
+      std::vector<double> dec;
+      for (int i = 0; i < p.y.size(); ++i) {
+        if (folds[i] != q) continue;
+        lab.push_back(p.y[i]);
+        dec.push_back(f[i]);
+      }
+      mean += dishload::ExpectedPicksRanked(Eigen::Map<Eigen::VectorXi>(lab.data(), static_cast<int>(lab.size())),
+                                            Eigen::Map<Eigen::VectorXd>(dec.data(), static_cast<int>(dec.size()))) /
+              grid.folds;
+    }
+    CAPTURE(g);
+    CHECK(r.table[g].mean_picks == Approx(mean).epsilon(1e-12));
+    CHECK(r.table[g].mean_picks >= 1.0);
+    CHECK(r.table[r.best_index].mean_picks <= r.table[g].mean_picks);
+  }
+  CHECK(r.best.logistic.lambda == r.table[r.best_index].lambda);
+}

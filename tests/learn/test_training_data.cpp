@@ -204,3 +204,48 @@ TEST_CASE("training_data: missing indices of a shard", "[learn][training]") {
   std::swap(bad.rows[0], bad.rows[1]);
   CHECK_THROWS_AS(CheckTrainingData(bad), InvalidInput);
 }
+
+TEST_CASE("training_data: the upper surface is exactly the points nothing covers from above (brute force)",
+          "[learn][training]") {
+  TrainingOptions options;
+  options.placing_points = PlacingPointSet::kUpperSurface;
+  const auto gen = TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")), options);
+  const PointCloud& cloud = gen->cloud();
+  const std::vector<int>& eligible = gen->eligible_points();
+  REQUIRE(!eligible.empty());
+  CHECK(eligible.size() < static_cast<std::size_t>(cloud.size()));
+  std::vector<bool> is_eligible(static_cast<std::size_t>(cloud.size()), false);
+  for (int i : eligible) is_eligible[static_cast<std::size_t>(i)] = true;
+  // Brute force over a spread of points (every 97th), against every other point of the cloud.
+  const double r = options.upper_surface_radius, drop = options.upper_surface_drop;
+  int checked = 0, upper = 0;
+  for (int i = 0; i < cloud.size(); i += 97) {
+    const Eigen::Vector3d& p = cloud.points[static_cast<std::size_t>(i)];
+    bool covered = false;
+    for (const Eigen::Vector3d& q : cloud.points) {
+      if (q.z() > p.z() + drop && (q - p).head<2>().norm() <= r) {
+        covered = true;
+        break;
+      }
+    }
+    CAPTURE(i, p.transpose());
+    CHECK(is_eligible[static_cast<std::size_t>(i)] == !covered);
+    ++checked;
+    upper += covered ? 0 : 1;
+  }
+  CHECK(checked > 500);
+  CHECK(upper > 0);
+  CHECK(upper < checked);
+  // Every sample is drawn from the upper surface, and the option is part of the configuration.
+  for (std::uint64_t i = 0; i < 50; ++i) {
+    const TrainingSample s = gen->Sample(3, i);
+    bool found = false;
+    for (int k : eligible) found = found || cloud.points[static_cast<std::size_t>(k)] == s.p_WX;
+    CHECK(found);
+  }
+  CHECK(gen->config_text().find("placing_points = upper_surface") != std::string::npos);
+  CHECK(DefaultGenerator().config_text().find("placing_points") == std::string::npos);
+  options.upper_surface_radius = 0.0;
+  CHECK_THROWS_AS(TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")), options),
+                  InvalidInput);
+}

@@ -85,7 +85,13 @@ Eigen::VectorXi StratifiedFolds(const Eigen::VectorXi& y, int k, std::uint64_t s
 Eigen::VectorXd CrossValidatedDecisions(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
                                         const TrainerConfig& config, const Eigen::VectorXi& folds);
 
-enum class CvMetric { kError, kBalancedError };
+enum class CvMetric {
+  kError,          ///< plain error of the sign of the decision value
+  kBalancedError,  ///< mean of the two classes' error rates
+  /// ExpectedPicksRanked of each fold's decision values (metrics.h): how many of the fold's candidates,
+  /// tried in the model's order, until a valid one; the figure the placer is judged by.
+  kExpectedPicks,
+};
 
 struct GridSearchConfig {
   std::vector<double> C_values = {0.01, 0.1, 1.0, 10.0, 100.0};  ///< SVMs
@@ -103,6 +109,7 @@ struct GridSearchRow {
   double mean_error{0.0};           ///< mean over folds of the fold's error
   double std_error{0.0};            ///< population std over folds
   double mean_balanced_error{0.0};
+  double mean_picks{0.0};           ///< mean over folds of ExpectedPicksRanked
 };
 
 struct GridSearchResult {

@@ -11,7 +11,8 @@
 ///
 /// Determinism: example `index` of a run with seed `seed` depends on (seed, index) and the configuration
 /// only: object = index % #objects; then a Pcg32 seeded from (seed, index) draws the cloud point (uniformly
-/// among the eligible points: all, or those inside the configured region box) and the orientation index.
+/// among the eligible points: all, or the upper surface (PlacingPointSet), and of those the ones inside
+/// the configured region box) and the orientation index.
 /// So any subset of indices (shards, resumed runs, any thread count) gives the same rows.
 ///
 /// ---------------------------------------------------------------------------------------------------------
@@ -27,7 +28,7 @@
 ///   frac_i*_j*_k*, top_i*_j*  the 36 features, PlacementFeatureNames() order
 ///   label        1 valid (PlacementResult::valid), 0 invalid
 ///   deviation    PlacementResult::deviation (1 is the threshold)
-///   reason       ToString(PlacementReason): stable, deviated, left, timeout, diverged, blocked
+///   reason       ToString(PlacementReason): stable, deviated, left, timeout, diverged, blocked, outside
 ///
 /// CSV file: '#' lines first: "# dishload training data, format 1", "# seed = S", "# count = N",
 /// "# shard = k/N", "# config_hash = <16 hex digits>", then "# config: <line>" for each line of the
@@ -75,14 +76,42 @@ inline constexpr std::uint32_t kTrainingFormatVersion = 1;
 inline constexpr std::uint32_t kTrainingRecordColumns = 49;
 inline constexpr std::uint32_t kTrainingRecordBytes = 376;
 
+/// Which container cloud points placing points are drawn from (before the region box applies).
+enum class PlacingPointSet {
+  kAllPoints,     ///< every cloud point, uniformly (dense wire sides and undersides weigh as much as tops)
+  /// The cloud's upper surface: points p with no other point q within `upper_surface_radius` of p
+  /// horizontally and higher than p by more than `upper_surface_drop` (heights along
+  /// FeatureConfig::vertical_axis). Keeps the tops of floor wires and the tips of tines and pegs, drops
+  /// their sides and undersides, where nothing can be put down from above.
+  kUpperSurface,
+};
+
+/// "all_points", "upper_surface".
+const char* ToString(PlacingPointSet set);
+
+/// ValidatorConfig's defaults with containment_margin = 0: a training example that comes to rest hanging
+/// over the rack's walls (outside the container cloud's horizontal bounding box) is labelled invalid
+/// (reason "outside"); without it, bowls balanced on a wall's top wire, half outside the rack, were
+/// labelled valid.
+inline ValidatorConfig TrainingValidatorConfig() {
+  ValidatorConfig c;
+  c.containment_margin = 0.0;
+  return c;
+}
+
 /// How examples are drawn and judged. Aggregate with defaults.
 struct TrainingOptions {
   std::vector<double> yaw_deg{0.0, 45.0, 90.0, 135.0};  ///< orientations, degrees about up (the paper's four)
+  PlacingPointSet placing_points = PlacingPointSet::kAllPoints;
+  double upper_surface_radius = 0.005;  ///< m, see kUpperSurface
+  double upper_surface_drop = 0.001;    ///< m, see kUpperSurface
   /// Placing points are drawn among the cloud points inside this box (W, m); the default is everything.
   Eigen::Vector3d region_lo{Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity())};
   Eigen::Vector3d region_hi{Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())};
   PhysicalMaterial container_material{1000.0, 0.4, 0.0};  ///< the rack (as validate_placements)
-  ValidatorConfig validator;
+  /// The validator's defaults, except that an object resting outside the rack's horizontal bounding box
+  /// is invalid (containment_margin 0; see TrainingValidatorConfig).
+  ValidatorConfig validator{TrainingValidatorConfig()};
   SimConfig sim;
   FeatureConfig features;
   RigidShapeConfig shape;
