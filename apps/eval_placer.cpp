@@ -14,6 +14,7 @@
 #include <omp.h>
 
 #include "common/cli.h"
+#include "common/plot_png.h"
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
 #include "dishload/core/file_util.h"
@@ -101,7 +102,8 @@ std::string Params(const TrainerConfig& c) {
 
 std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
                                         const std::vector<ModelKind>& kinds, int splits, int tenths,
-                                        ClassWeighting weighting, Stat* test_size_out, Stat* test_valid_out) {
+                                        ClassWeighting weighting, CvMetric metric, Stat* test_size_out,
+                                        Stat* test_valid_out) {
   const int n = static_cast<int>(X.rows());
   Stat& test_size = *test_size_out;
   Stat& test_valid = *test_valid_out;
@@ -143,7 +145,7 @@ std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::V
       base.seed = static_cast<std::uint64_t>(s);
       GridSearchConfig grid;
       grid.folds = std::min(5, CountPositives(ytr));
-      grid.metric = CvMetric::kBalancedError;
+      grid.metric = metric;
       grid.seed = static_cast<std::uint64_t>(s);
       const GridSearchResult best = GridSearch(Xtr, ytr, base, grid);
       const Classifier model = TrainClassifier(Xtr, ytr, best.best);
@@ -238,6 +240,76 @@ std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& lef
   return o.str();
 }
 
+// The same learning curve as a PNG (plot_png.h): the SVG's panels at 1.5 x its size with round ticks and the
+// legend under each panel, text in the built-in 5 x 7 font at scale 2 (ticks, legend) and 3 (title).
+std::string CurvePng(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right) {
+  const double W = 1350, H = 650, pw = 540, ph = 390, top = 90;
+  plot::Canvas c(static_cast<int>(W), static_cast<int>(H));
+  const plot::Rgb black{0, 0, 0}, grid{225, 225, 225};
+  c.Text(W / 2, 16, title, black, 3, 1);
+  const auto panel = [&](double x0, const std::vector<CurveLine>& lines, const std::string& ylabel) {
+    double xmin = 1e300, xmax = -1e300, ymax = 0;
+    for (const CurveLine& l : lines) {
+      for (const auto& [x, y] : l.points) {
+        xmin = std::min(xmin, std::log10(x));
+        xmax = std::max(xmax, std::log10(x));
+        if (std::isfinite(y)) ymax = std::max(ymax, y);
+      }
+    }
+    if (xmax <= xmin) xmax = xmin + 1;
+    // A round tick step (1, 2 or 5 times a power of ten) giving 3 to 6 ticks, the axis up to a multiple.
+    ymax = ymax > 0 ? ymax * 1.05 : 1;
+    double step = std::pow(10.0, std::floor(std::log10(ymax / 4)));
+    for (double m : {1.0, 2.0, 5.0, 10.0}) {
+      if (ymax / (m * step) <= 5.0) {
+        step *= m;
+        break;
+      }
+    }
+    const int ticks = static_cast<int>(std::ceil(ymax / step - 1e-9));
+    ymax = ticks * step;
+    const auto X = [&](double x) { return x0 + (std::log10(x) - xmin) / (xmax - xmin) * pw; };
+    const auto Y = [&](double y) { return top + ph - y / ymax * ph; };
+    char b[64];
+    for (int t = 0; t <= ticks; ++t) {
+      const double y = step * t;
+      if (t > 0 && t < ticks) c.Line(x0, Y(y), x0 + pw, Y(y), grid, 1);
+      std::snprintf(b, sizeof b, "%.3g", y);
+      c.Text(x0 - 8, Y(y) - 7, b, black, 2, 2);
+    }
+    for (const auto& [x, y] : lines.front().points) {
+      c.Line(X(x), top, X(x), top + ph, grid, 1);
+      std::snprintf(b, sizeof b, "%g", x);
+      c.Text(X(x), top + ph + 10, b, black, 2, 1);
+    }
+    c.StrokeRect(x0, top, x0 + pw, top + ph, black, 2);
+    c.Text(x0 + pw / 2, top + ph + 36, "examples (log scale)", black, 2, 1);
+    c.Text(x0 + pw / 2, top - 26, ylabel, black, 2, 1);
+    for (const CurveLine& l : lines) {
+      const plot::Rgb col = plot::ParseColor(l.color);
+      double phase = 0;
+      const std::pair<double, double>* prev = nullptr;
+      for (const auto& p : l.points) {
+        if (!std::isfinite(p.second)) continue;
+        if (prev) phase = c.Line(X(prev->first), Y(prev->second), X(p.first), Y(p.second), col, 3, l.dashed ? 9 : 0, phase);
+        prev = &p;
+      }
+      for (const auto& [x, y] : l.points) {
+        if (std::isfinite(y)) c.Disc(X(x), Y(y), 5, col);
+      }
+    }
+    // The legend under the panel, two entries a row, so that it never hides a line.
+    for (std::size_t k = 0; k < lines.size(); ++k) {
+      const double lx = x0 + (k % 2) * pw / 2, ly = top + ph + 72 + 26 * static_cast<double>(k / 2);
+      c.Line(lx + 5, ly, lx + 40, ly, plot::ParseColor(lines[k].color), 3, lines[k].dashed ? 9 : 0);
+      c.Text(lx + 50, ly - 7, lines[k].label, black, 2);
+    }
+  };
+  panel(100, left, "prediction error, % (dashed: balanced)");
+  panel(780, right, "expected picks until a valid one");
+  return c.EncodePng();
+}
+
 int Main(int argc, char** argv) {
   cli::CommandLine cl("eval_placer",
                       "Paper section V on one scene: training/prediction error and expected picks (classifier vs "
@@ -250,14 +322,19 @@ int Main(int argc, char** argv) {
   cl.AddDouble("test-fraction", 0.3, "held-out fraction, in tenths (0.1 .. 0.5)");
   cl.AddInt("threads", 0, "OpenMP threads for generation (0: all)");
   cl.AddString("region", "", "only sample placing points inside this box: 'x0 y0 z0 x1 y1 z1' (m, W)");
+  cl.AddString("placing-points", "all", "cloud points to draw placing points from: all, or upper (the cloud's "
+               "upper surface: no point higher by > 1 mm within 5 mm horizontally; training_data.h)");
   cl.AddString("models", "logistic,linear_svm,rbf_svm", "comma-separated: logistic, linear_svm, rbf_svm");
   cl.AddString("weighting", "balanced", "class weights for training: none or balanced");
+  cl.AddString("cv-metric", "balanced", "grid-search criterion: balanced (balanced error), error, or picks "
+               "(expected picks until a valid one on each fold)");
   cl.AddString("title", "", "title of the Markdown table (default: container and objects)");
   cl.AddString("md", "", "write the table as Markdown here");
   cl.AddString("json", "", "write the results as JSON here");
   cl.AddString("curve", "", "learning curve: comma-separated example counts (prefixes of the same run), e.g. "
                "'1000,10000'; the table goes into --md/--json, the plot to --plot");
   cl.AddString("plot", "", "write the learning curve as an SVG image here");
+  cl.AddString("plot-png", "", "write the learning curve as a PNG image here");
   if (!cl.Parse(argc, argv)) return 0;
 
   const long long count = cl.GetInt("count");
@@ -278,7 +355,9 @@ int Main(int argc, char** argv) {
       curve.push_back(static_cast<int>(v));
     }
   }
-  if (!cl.GetString("plot").empty() && curve.empty()) throw cli::UsageError("--plot needs --curve");
+  if ((!cl.GetString("plot").empty() || !cl.GetString("plot-png").empty()) && curve.empty()) {
+    throw cli::UsageError("--plot and --plot-png need --curve");
+  }
   long long generate = count;
   for (int c : curve) generate = std::max<long long>(generate, c);
   const long long splits = cl.GetInt("splits");
@@ -297,6 +376,14 @@ int Main(int argc, char** argv) {
     weighting = ClassWeighting::kNone;
   } else if (cl.GetString("weighting") != "balanced") {
     throw cli::UsageError("--weighting must be none or balanced");
+  }
+  CvMetric cv_metric = CvMetric::kBalancedError;
+  if (cl.GetString("cv-metric") == "error") {
+    cv_metric = CvMetric::kError;
+  } else if (cl.GetString("cv-metric") == "picks") {
+    cv_metric = CvMetric::kExpectedPicks;
+  } else if (cl.GetString("cv-metric") != "balanced") {
+    throw cli::UsageError("--cv-metric must be balanced, error or picks");
   }
   std::vector<ModelKind> kinds;
   {
@@ -328,6 +415,11 @@ int Main(int argc, char** argv) {
       const auto b = cli::ParseNumberList("region", cl.GetString("region"), 6);
       options.region_lo = Eigen::Vector3d(b[0], b[1], b[2]);
       options.region_hi = Eigen::Vector3d(b[3], b[4], b[5]);
+    }
+    if (cl.GetString("placing-points") == "upper") {
+      options.placing_points = PlacingPointSet::kUpperSurface;
+    } else if (cl.GetString("placing-points") != "all") {
+      throw cli::UsageError("--placing-points must be all or upper, got '" + cl.GetString("placing-points") + "'");
     }
     const Scene scene = LoadScene(cl.GetString("scene"));
     const auto gen = TrainingGenerator::Create(scene, options);
@@ -389,7 +481,7 @@ int Main(int argc, char** argv) {
 
   Stat test_size, test_valid;
   const std::vector<ModelResult> results =
-      EvaluateSplits(X, y, kinds, static_cast<int>(splits), tenths, weighting, &test_size, &test_valid);
+      EvaluateSplits(X, y, kinds, static_cast<int>(splits), tenths, weighting, cv_metric, &test_size, &test_valid);
   struct CurvePoint {
     int n;
     int valid;
@@ -403,7 +495,7 @@ int Main(int argc, char** argv) {
     std::fflush(stdout);
     Stat a, b;
     curve_points.push_back({c, CountPositives(yc),
-                            EvaluateSplits(Xc, yc, kinds, static_cast<int>(splits), tenths, weighting, &a, &b)});
+                            EvaluateSplits(Xc, yc, kinds, static_cast<int>(splits), tenths, weighting, cv_metric, &a, &b)});
   }
   // "always invalid" baseline: plain error = valid fraction, balanced error 0.5.
   const double always_invalid_error = static_cast<double>(valid) / n;
@@ -447,6 +539,7 @@ int Main(int argc, char** argv) {
   root.Set("splits", static_cast<int>(splits));
   root.Set("test_fraction", tenths / 10.0);
   root.Set("weighting", cl.GetString("weighting"));
+  root.Set("cv_metric", cl.GetString("cv-metric"));
   root.Set("test_size", test_size.ToJson());
   root.Set("test_valid", test_valid.ToJson());
   json::Value models = json::Value::Array();
@@ -471,7 +564,7 @@ int Main(int argc, char** argv) {
   }
   root.Set("paper", paper);
 
-  std::string svg;
+  std::string svg, png;
   if (!curve_points.empty()) {
     md << "\n#### Learning curve (" << title << ")\n\n| examples | valid | model | pred. err | pred. bal. err | "
           "picks (classifier) | picks (random) |\n|---|---|---|---|---|---|---|\n";
@@ -510,12 +603,14 @@ int Main(int argc, char** argv) {
     for (const CurvePoint& c : curve_points) rnd.points.emplace_back(c.n, c.results[0].picks_random.Mean());
     right.push_back(rnd);
     svg = CurveSvg("Learning curve: " + title, left, right);
+    png = CurvePng("Learning curve: " + title, left, right);
   }
   const std::string text = json::Write(root) + "\n";
   std::printf("\n%s\n", md.str().c_str());
   if (!cl.GetString("json").empty()) WriteFileAtomically(cl.GetString("json"), text);
   if (!cl.GetString("md").empty()) WriteFileAtomically(cl.GetString("md"), md.str());
   if (!cl.GetString("plot").empty()) WriteFileAtomically(cl.GetString("plot"), svg);
+  if (!cl.GetString("plot-png").empty()) WriteFileAtomically(cl.GetString("plot-png"), png);
   return 0;
 }
 

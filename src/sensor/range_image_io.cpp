@@ -54,24 +54,9 @@ void PutChunk(std::string* png, const char* type, const std::string& data) {
   PutBE32(png, Crc32(*png, start, png->size()));
 }
 
-}  // namespace
-
-std::string EncodePng16(int width, int height, const std::vector<std::uint16_t>& samples) {
-  DISHLOAD_THROW_UNLESS(width >= 1 && height >= 1, "PNG size must be at least 1 x 1, got " << width << " x " << height);
-  DISHLOAD_THROW_UNLESS(samples.size() == static_cast<std::size_t>(width) * static_cast<std::size_t>(height),
-                        "PNG needs " << width << " x " << height << " samples, got " << samples.size());
-  // Raw scanlines: filter byte 0, then big-endian samples.
-  std::string raw;
-  raw.reserve(static_cast<std::size_t>(height) * (1 + 2 * static_cast<std::size_t>(width)));
-  for (int v = 0; v < height; ++v) {
-    raw.push_back('\0');
-    for (int u = 0; u < width; ++u) {
-      const std::uint16_t s = samples[static_cast<std::size_t>(v) * width + u];
-      raw.push_back(static_cast<char>(s >> 8));
-      raw.push_back(static_cast<char>(s & 0xFFu));
-    }
-  }
-  // zlib stream: CMF 0x78 (deflate, 32K window), FLG 0x01 (check bits: 0x7801 % 31 == 0), stored blocks.
+// A PNG of raw scanlines (each already starting with its filter byte 0): zlib stream with stored deflate
+// blocks (CMF 0x78 = deflate, 32K window; FLG 0x01: check bits, 0x7801 % 31 == 0), its Adler-32, one IDAT.
+std::string EncodePngScanlines(int width, int height, int bit_depth, int colour_type, const std::string& raw) {
   std::string z;
   z.push_back(static_cast<char>(0x78));
   z.push_back(static_cast<char>(0x01));
@@ -93,8 +78,8 @@ std::string EncodePng16(int width, int height, const std::vector<std::uint16_t>&
   std::string ihdr;
   PutBE32(&ihdr, static_cast<std::uint32_t>(width));
   PutBE32(&ihdr, static_cast<std::uint32_t>(height));
-  ihdr.push_back(16);    // bit depth
-  ihdr.push_back(0);     // colour type: greyscale
+  ihdr.push_back(static_cast<char>(bit_depth));
+  ihdr.push_back(static_cast<char>(colour_type));
   ihdr.push_back(0);     // compression
   ihdr.push_back(0);     // filter method
   ihdr.push_back(0);     // no interlace
@@ -102,6 +87,40 @@ std::string EncodePng16(int width, int height, const std::vector<std::uint16_t>&
   PutChunk(&png, "IDAT", z);
   PutChunk(&png, "IEND", "");
   return png;
+}
+
+}  // namespace
+
+std::string EncodePng16(int width, int height, const std::vector<std::uint16_t>& samples) {
+  DISHLOAD_THROW_UNLESS(width >= 1 && height >= 1, "PNG size must be at least 1 x 1, got " << width << " x " << height);
+  DISHLOAD_THROW_UNLESS(samples.size() == static_cast<std::size_t>(width) * static_cast<std::size_t>(height),
+                        "PNG needs " << width << " x " << height << " samples, got " << samples.size());
+  // Raw scanlines: filter byte 0, then big-endian samples.
+  std::string raw;
+  raw.reserve(static_cast<std::size_t>(height) * (1 + 2 * static_cast<std::size_t>(width)));
+  for (int v = 0; v < height; ++v) {
+    raw.push_back('\0');
+    for (int u = 0; u < width; ++u) {
+      const std::uint16_t s = samples[static_cast<std::size_t>(v) * width + u];
+      raw.push_back(static_cast<char>(s >> 8));
+      raw.push_back(static_cast<char>(s & 0xFFu));
+    }
+  }
+  return EncodePngScanlines(width, height, 16, 0, raw);
+}
+
+std::string EncodePngRgb8(int width, int height, const std::vector<std::uint8_t>& rgb) {
+  DISHLOAD_THROW_UNLESS(width >= 1 && height >= 1, "PNG size must be at least 1 x 1, got " << width << " x " << height);
+  const std::size_t row = 3 * static_cast<std::size_t>(width);
+  DISHLOAD_THROW_UNLESS(rgb.size() == row * static_cast<std::size_t>(height),
+                        "RGB PNG needs 3 x " << width << " x " << height << " bytes, got " << rgb.size());
+  std::string raw;
+  raw.reserve(static_cast<std::size_t>(height) * (1 + row));
+  for (int v = 0; v < height; ++v) {
+    raw.push_back('\0');
+    raw.append(reinterpret_cast<const char*>(rgb.data()) + static_cast<std::size_t>(v) * row, row);
+  }
+  return EncodePngScanlines(width, height, 8, 2, raw);
 }
 
 std::vector<std::uint16_t> DepthToMillimetres(const RangeScan& scan) {

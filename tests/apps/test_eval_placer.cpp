@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -125,4 +127,87 @@ TEST_CASE("eval_placer: --curve adds the learning curve to the JSON and --plot w
   CHECK(image.find("</svg>") != std::string::npos);
   const auto bad = Eval("--count 340 --plot " + svg);
   CHECK(bad.exit_code == 2);
+}
+
+namespace {
+
+// The pixels of an RGB PNG written by our encoder (stored deflate blocks only; CRCs and Adler-32 checked).
+std::vector<std::uint8_t> DecodeStoredRgbPng(const std::string& png, int* width, int* height) {
+  const auto be32 = [&](std::size_t at) {
+    return (static_cast<std::uint32_t>(static_cast<unsigned char>(png[at])) << 24) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(png[at + 1])) << 16) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(png[at + 2])) << 8) |
+           static_cast<std::uint32_t>(static_cast<unsigned char>(png[at + 3]));
+  };
+  REQUIRE(png.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
+  std::string idat;
+  for (std::size_t at = 8; at + 12 <= png.size();) {
+    const std::uint32_t len = be32(at);
+    const std::string type = png.substr(at + 4, 4);
+    const std::string data = png.substr(at + 8, len);
+    // CRC-32 over type and data, bitwise.
+    std::uint32_t crc = 0xFFFFFFFFu;
+    for (char ch : type + data) {
+      crc ^= static_cast<unsigned char>(ch);
+      for (int k = 0; k < 8; ++k) crc = (crc & 1u) ? 0xEDB88320u ^ (crc >> 1) : crc >> 1;
+    }
+    CHECK((crc ^ 0xFFFFFFFFu) == be32(at + 8 + len));
+    if (type == "IHDR") {
+      *width = static_cast<int>(be32(at + 8));
+      *height = static_cast<int>(be32(at + 12));
+      CHECK(static_cast<int>(data[8]) == 8);  // bit depth
+      CHECK(static_cast<int>(data[9]) == 2);  // RGB
+    }
+    if (type == "IDAT") idat += data;
+    at += 12 + len;
+  }
+  std::string raw;
+  std::size_t at = 2;
+  for (bool last = false; !last;) {
+    last = (idat[at] & 1) != 0;
+    const std::size_t len = static_cast<unsigned char>(idat[at + 1]) | (static_cast<unsigned char>(idat[at + 2]) << 8);
+    raw += idat.substr(at + 5, len);
+    at += 5 + len;
+  }
+  std::uint32_t a = 1, b = 0;
+  for (char ch : raw) {
+    a = (a + static_cast<unsigned char>(ch)) % 65521u;
+    b = (b + a) % 65521u;
+  }
+  std::uint32_t adler = 0;
+  for (int k = 0; k < 4; ++k) adler = (adler << 8) | static_cast<unsigned char>(idat[at + k]);
+  CHECK(((b << 16) | a) == adler);
+  const std::size_t row = 1 + 3 * static_cast<std::size_t>(*width);
+  REQUIRE(raw.size() == row * static_cast<std::size_t>(*height));
+  std::vector<std::uint8_t> rgb;
+  for (int y = 0; y < *height; ++y) {
+    CHECK(raw[y * row] == 0);
+    rgb.insert(rgb.end(), raw.begin() + static_cast<long>(y * row + 1), raw.begin() + static_cast<long>((y + 1) * row));
+  }
+  return rgb;
+}
+
+}  // namespace
+
+TEST_CASE("eval_placer: --plot-png writes a valid RGB PNG with every model's colour and the random line's",
+          "[apps][eval_placer]") {
+  const std::string png = Scratch("curve.png");
+  const auto r = Eval("--count 340 --splits 1 --models logistic,linear_svm --curve 340,500 --plot-png " + png);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  int w = 0, h = 0;
+  const std::vector<std::uint8_t> rgb = DecodeStoredRgbPng(test::Slurp(png), &w, &h);
+  CHECK(w >= 600);
+  CHECK(h >= 300);
+  // logistic #1f77b4, linear_svm #d62728, random #7f7f7f: each drawn (lines, markers, legend).
+  for (const auto& [cr, cg, cb] : std::vector<std::tuple<int, int, int>>{{0x1f, 0x77, 0xb4}, {0xd6, 0x27, 0x28},
+                                                                          {0x7f, 0x7f, 0x7f}}) {
+    int count = 0;
+    for (std::size_t i = 0; i + 2 < rgb.size(); i += 3) {
+      if (rgb[i] == cr && rgb[i + 1] == cg && rgb[i + 2] == cb) ++count;
+    }
+    CAPTURE(cr, cg, cb);
+    CHECK(count > 100);
+  }
+  CHECK(Eval("--count 340 --plot-png " + png + "x").exit_code == 2);
 }

@@ -18,6 +18,11 @@ namespace dishload {
 /// samples.size() == width * height and both are >= 1.
 std::string EncodePng16(int width, int height, const std::vector<std::uint16_t>& samples);
 
+/// An 8-bit RGB PNG (colour type 2, bit depth 8) of `width` x `height` pixels, row-major, 3 bytes (r, g, b)
+/// per pixel; the same stored-deflate encoder (for plots). Throws InvalidInput unless rgb.size() ==
+/// 3 * width * height and both are >= 1.
+std::string EncodePngRgb8(int width, int height, const std::vector<std::uint8_t>& rgb);
+
 /// Depths in millimetres rounded to nearest, 0 for no return (NaN; a depth below 0.5 mm also gives 0, which
 /// no preset can measure). Throws InvalidInput naming the pixel
 /// if a depth is negative or rounds above 65535 mm.
