@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The paper's section V for every kitchen-item class where it belongs in our two dishwashers: runs
+# apps/eval_placer on each scene of docs/scenes/ (one rack, one item) with the same protocol (COUNT examples
+# drawn on the rack cloud's upper surface, 5 stratified 70/30 splits, logistic regression, linear and RBF
+# SVMs, balanced class weights, grid search on balanced error) and writes one JSON and Markdown table per
+# scene under docs/evaluation/items/, then the summary docs/evaluation/items_summary.{md,json}
+# (scripts/eval_items_summary.py). An item with fewer than 4 valid examples at COUNT is listed as such.
+#
+#   scripts/eval_items.sh [BUILD_DIR] [COUNT]      (defaults: build, 340)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+count=${2:-340}
+out=$root/docs/evaluation/items
+mkdir -p "$out"
+scenes=(dw1_lower_dinner_plate dw1_lower_salad_plate dw1_lower_saucer dw2_lower_dinner_plate dw2_lower_salad_plate
+        dw2_upper_cereal_bowl dw2_upper_soup_bowl dw2_upper_mug dw2_upper_wine_glass dw2_upper_tumbler)
+for s in "${scenes[@]}"; do
+  name=${s}_${count}
+  rm -f "$out/$name.json" "$out/$name.md" "$out/$name.log"
+  echo "== $s ($count examples)"
+  if ! "$build/apps/eval_placer" --scene "$root/docs/scenes/$s.scene" --count "$count" --threads 2 \
+       --placing-points upper --title "$s" --json "$out/$name.json" --md "$out/$name.md" > "$out/$name.log" 2>&1; then
+    tail -1 "$out/$name.log"
+  fi
+done
+python3 "$root/scripts/eval_items_summary.py" "$out" "$count" "${scenes[@]}"
