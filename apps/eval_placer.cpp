@@ -74,6 +74,7 @@ struct Stat {
 struct ModelResult {
   ModelKind kind;
   Stat train_error, train_balanced, test_error, test_balanced, picks_ranked, picks_random;
+  Stat picks_ranked_subset, picks_random_subset;  // on held-out subsets of --picks-subset candidates
   std::vector<std::string> params;  // best grid point per split
 };
 
@@ -87,6 +88,8 @@ json::Value ModelJson(const ModelResult& r) {
   m.Set("prediction_balanced_error", r.test_balanced.ToJson());
   m.Set("picks_classifier", r.picks_ranked.ToJson());
   m.Set("picks_random", r.picks_random.ToJson());
+  m.Set("picks_classifier_subset", r.picks_ranked_subset.ToJson());
+  m.Set("picks_random_subset", r.picks_random_subset.ToJson());
   return m;
 }
 
@@ -102,13 +105,13 @@ std::string Params(const TrainerConfig& c) {
 
 std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& y,
                                         const std::vector<ModelKind>& kinds, int splits, int tenths,
-                                        ClassWeighting weighting, CvMetric metric, Stat* test_size_out,
-                                        Stat* test_valid_out) {
+                                        ClassWeighting weighting, CvMetric metric, int subset_size,
+                                        Stat* test_size_out, Stat* test_valid_out) {
   const int n = static_cast<int>(X.rows());
   Stat& test_size = *test_size_out;
   Stat& test_valid = *test_valid_out;
   std::vector<ModelResult> results;
-  for (ModelKind k : kinds) results.push_back(ModelResult{k, {}, {}, {}, {}, {}, {}, {}});
+  for (ModelKind k : kinds) results.push_back(ModelResult{k, {}, {}, {}, {}, {}, {}, {}, {}, {}});
   for (long long s = 1; s <= splits; ++s) {
     // Stratified split: each class shuffled (Fisher-Yates, Pcg32(split seed)), round(fraction * n_class) of
     // it held out, at least one and at most n_class - 1 (so both parts hold both classes).
@@ -157,6 +160,10 @@ std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::V
       r.test_balanced.Add(cte.BalancedError());
       r.picks_ranked.Add(ExpectedPicksRanked(yte, model.Decision(Xte)));
       r.picks_random.Add(random);
+      const SubsetPicks sub = ExpectedPicksOnSubsets(yte, model.Decision(Xte), subset_size, 1000,
+                                                     static_cast<std::uint64_t>(s));
+      r.picks_ranked_subset.Add(sub.ranked);
+      r.picks_random_subset.Add(sub.random);
       r.params.push_back(Params(best.best));
     }
   }
@@ -165,14 +172,16 @@ std::vector<ModelResult> EvaluateSplits(const Eigen::MatrixXd& X, const Eigen::V
 }
 
 // The learning curve as an SVG: left, prediction error (solid) and balanced error (dashed) in % per model;
-// right, expected picks with each classifier (solid) and at random (grey, dashed); x is log10(examples).
+// right, expected picks on held-out subsets of --picks-subset candidates with each classifier (solid) and at
+// random (grey, dashed); x is log10(examples).
 struct CurveLine {
   std::string label, color;
   bool dashed;
   std::vector<std::pair<double, double>> points;  // (examples, value)
 };
 
-std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right) {
+std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right,
+                     int subset) {
   const double W = 900, H = 380, pw = 360, ph = 260, top = 50;
   std::ostringstream o;
   char b[256];
@@ -235,14 +244,15 @@ std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& lef
     }
   };
   panel(70, left, "prediction error, % (dashed: balanced)");
-  panel(520, right, "expected picks until a valid one");
+  panel(520, right, "expected picks until a valid one, " + std::to_string(subset) + " candidates");
   o << "</svg>\n";
   return o.str();
 }
 
 // The same learning curve as a PNG (plot_png.h): the SVG's panels at 1.5 x its size with round ticks and the
 // legend under each panel, text in the built-in 5 x 7 font at scale 2 (ticks, legend) and 3 (title).
-std::string CurvePng(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right) {
+std::string CurvePng(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right,
+                     int subset) {
   const double W = 1350, H = 650, pw = 540, ph = 390, top = 90;
   plot::Canvas c(static_cast<int>(W), static_cast<int>(H));
   const plot::Rgb black{0, 0, 0}, grid{225, 225, 225};
@@ -306,7 +316,7 @@ std::string CurvePng(const std::string& title, const std::vector<CurveLine>& lef
     }
   };
   panel(100, left, "prediction error, % (dashed: balanced)");
-  panel(780, right, "expected picks until a valid one");
+  panel(780, right, "expected picks until a valid one, " + std::to_string(subset) + " candidates");
   return c.EncodePng();
 }
 
@@ -326,6 +336,8 @@ int Main(int argc, char** argv) {
                "upper surface: no point higher by > 1 mm within 5 mm horizontally; training_data.h)");
   cl.AddString("models", "logistic,linear_svm,rbf_svm", "comma-separated: logistic, linear_svm, rbf_svm");
   cl.AddString("weighting", "balanced", "class weights for training: none or balanced");
+  cl.AddInt("picks-subset", 102, "also report the expected picks on random held-out subsets of this many "
+            "candidates (the paper's 102), comparable across learning-curve sizes");
   cl.AddString("cv-metric", "balanced", "grid-search criterion: balanced (balanced error), error, or picks "
                "(expected picks until a valid one on each fold)");
   cl.AddString("title", "", "title of the Markdown table (default: container and objects)");
@@ -377,6 +389,9 @@ int Main(int argc, char** argv) {
   } else if (cl.GetString("weighting") != "balanced") {
     throw cli::UsageError("--weighting must be none or balanced");
   }
+  const long long subset_flag = cl.GetInt("picks-subset");
+  if (subset_flag < 1 || subset_flag > 10000000) throw cli::UsageError("--picks-subset must be in [1, 1e7]");
+  const int subset = static_cast<int>(subset_flag);
   CvMetric cv_metric = CvMetric::kBalancedError;
   if (cl.GetString("cv-metric") == "error") {
     cv_metric = CvMetric::kError;
@@ -481,7 +496,7 @@ int Main(int argc, char** argv) {
 
   Stat test_size, test_valid;
   const std::vector<ModelResult> results =
-      EvaluateSplits(X, y, kinds, static_cast<int>(splits), tenths, weighting, cv_metric, &test_size, &test_valid);
+      EvaluateSplits(X, y, kinds, static_cast<int>(splits), tenths, weighting, cv_metric, subset, &test_size, &test_valid);
   struct CurvePoint {
     int n;
     int valid;
@@ -495,7 +510,7 @@ int Main(int argc, char** argv) {
     std::fflush(stdout);
     Stat a, b;
     curve_points.push_back({c, CountPositives(yc),
-                            EvaluateSplits(Xc, yc, kinds, static_cast<int>(splits), tenths, weighting, cv_metric, &a, &b)});
+                            EvaluateSplits(Xc, yc, kinds, static_cast<int>(splits), tenths, weighting, cv_metric, subset, &a, &b)});
   }
   // "always invalid" baseline: plain error = valid fraction, balanced error 0.5.
   const double always_invalid_error = static_cast<double>(valid) / n;
@@ -510,16 +525,18 @@ int Main(int argc, char** argv) {
      << " splits; held-out candidates " << test_size.Md(1, 0) << ", of them valid " << test_valid.Md(1, 1)
      << ". Mean ± std over the splits. \"Always invalid\" would have a plain error of "
      << std::to_string(100.0 * always_invalid_error).substr(0, 4) << "% and a balanced error of 50%.\n\n";
-  md << "| model | train err | train bal. err | pred. err | pred. bal. err | picks (classifier) | picks (random) |\n";
-  md << "|---|---|---|---|---|---|---|\n";
+  const std::string at = "@" + std::to_string(subset);
+  md << "| model | train err | train bal. err | pred. err | pred. bal. err | picks (classifier) | picks (random) | picks"
+     << at << " (classifier) | picks" << at << " (random) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|\n";
   for (const ModelResult& r : results) {
     md << "| " << ToString(r.kind) << " | " << r.train_error.Md(100, 1, "%") << " | "
        << r.train_balanced.Md(100, 1, "%") << " | " << r.test_error.Md(100, 1, "%") << " | "
        << r.test_balanced.Md(100, 1, "%") << " | " << r.picks_ranked.Md(1, 2) << " | " << r.picks_random.Md(1, 2)
-       << " |\n";
+       << " | " << r.picks_ranked_subset.Md(1, 2) << " | " << r.picks_random_subset.Md(1, 2) << " |\n";
   }
-  md << "| paper, dinner plate | 7% | – | 12% | – | 2.6 | 5.7 |\n";
-  md << "| paper, bowl | 4.6% | – | 8% | – | 3.1 | 15.4 |\n";
+  md << "| paper, dinner plate | 7% | – | 12% | – | 2.6 | 5.7 | | |\n";
+  md << "| paper, bowl | 4.6% | – | 8% | – | 3.1 | 15.4 | | |\n";
 
   json::Value root = json::Value::Object();
   root.Set("source", source);
@@ -540,6 +557,7 @@ int Main(int argc, char** argv) {
   root.Set("test_fraction", tenths / 10.0);
   root.Set("weighting", cl.GetString("weighting"));
   root.Set("cv_metric", cl.GetString("cv-metric"));
+  root.Set("picks_subset_size", subset);
   root.Set("test_size", test_size.ToJson());
   root.Set("test_valid", test_valid.ToJson());
   json::Value models = json::Value::Array();
@@ -567,7 +585,8 @@ int Main(int argc, char** argv) {
   std::string svg, png;
   if (!curve_points.empty()) {
     md << "\n#### Learning curve (" << title << ")\n\n| examples | valid | model | pred. err | pred. bal. err | "
-          "picks (classifier) | picks (random) |\n|---|---|---|---|---|---|---|\n";
+          "picks (classifier) | picks (random) | picks" << at << " (classifier) | picks" << at
+       << " (random) |\n|---|---|---|---|---|---|---|---|---|\n";
     json::Value lc = json::Value::Array();
     for (const CurvePoint& c : curve_points) {
       json::Value p = json::Value::Object();
@@ -577,7 +596,8 @@ int Main(int argc, char** argv) {
       for (const ModelResult& r : c.results) {
         md << "| " << c.n << " | " << c.valid << " | " << ToString(r.kind) << " | " << r.test_error.Md(100, 1, "%")
            << " | " << r.test_balanced.Md(100, 1, "%") << " | " << r.picks_ranked.Md(1, 2) << " | "
-           << r.picks_random.Md(1, 2) << " |\n";
+           << r.picks_random.Md(1, 2) << " | " << r.picks_ranked_subset.Md(1, 2) << " | "
+           << r.picks_random_subset.Md(1, 2) << " |\n";
         json::Value m = ModelJson(r);
         ms.Push(m);
       }
@@ -593,17 +613,17 @@ int Main(int argc, char** argv) {
       for (const CurvePoint& c : curve_points) {
         e.points.emplace_back(c.n, 100 * c.results[k].test_error.Mean());
         be.points.emplace_back(c.n, 100 * c.results[k].test_balanced.Mean());
-        pk.points.emplace_back(c.n, c.results[k].picks_ranked.Mean());
+        pk.points.emplace_back(c.n, c.results[k].picks_ranked_subset.Mean());
       }
       left.push_back(e);
       left.push_back(be);
       right.push_back(pk);
     }
     CurveLine rnd{"random", "#7f7f7f", true, {}};
-    for (const CurvePoint& c : curve_points) rnd.points.emplace_back(c.n, c.results[0].picks_random.Mean());
+    for (const CurvePoint& c : curve_points) rnd.points.emplace_back(c.n, c.results[0].picks_random_subset.Mean());
     right.push_back(rnd);
-    svg = CurveSvg("Learning curve: " + title, left, right);
-    png = CurvePng("Learning curve: " + title, left, right);
+    svg = CurveSvg("Learning curve: " + title, left, right, subset);
+    png = CurvePng("Learning curve: " + title, left, right, subset);
   }
   const std::string text = json::Write(root) + "\n";
   std::printf("\n%s\n", md.str().c_str());

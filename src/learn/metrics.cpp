@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dishload/core/error.h"
+#include "dishload/core/random.h"
 
 namespace dishload {
 
@@ -108,6 +109,46 @@ double ExpectedPicksRanked(const Eigen::VectorXi& labels, const Eigen::VectorXd&
     a = b + 1;
   }
   return std::numeric_limits<double>::infinity();
+}
+
+SubsetPicks ExpectedPicksOnSubsets(const Eigen::VectorXi& labels, const Eigen::VectorXd& scores, int subset_size,
+                                   int draws, std::uint64_t seed) {
+  CheckScores(labels, scores);
+  const int n = static_cast<int>(labels.size());
+  DISHLOAD_THROW_UNLESS(n > 0, "expected picks: no candidates");
+  DISHLOAD_THROW_UNLESS(subset_size >= 1 && draws >= 1,
+                        "expected picks on subsets: subset_size " << subset_size << " and draws " << draws
+                                                                  << " must be >= 1");
+  const int valid = static_cast<int>((labels.array() == 1).count());
+  DISHLOAD_THROW_UNLESS(valid > 0, "expected picks on subsets: no valid candidate among " << n);
+  if (subset_size >= n) return {ExpectedPicksRanked(labels, scores), ExpectedPicksRandom(labels)};
+  Pcg32 rng(seed);
+  std::vector<int> index(static_cast<std::size_t>(n));
+  Eigen::VectorXi sub_labels(subset_size);
+  Eigen::VectorXd sub_scores(subset_size);
+  SubsetPicks sum;
+  long long attempts = 0;
+  for (int d = 0; d < draws;) {
+    DISHLOAD_THROW_UNLESS(++attempts <= 1000LL * draws,
+                          "expected picks on subsets: subsets of " << subset_size << " of " << n
+                                                                   << " candidates almost never hold one of the "
+                                                                   << valid << " valid");
+    // Partial Fisher-Yates: the first subset_size entries of a fresh permutation.
+    for (int i = 0; i < n; ++i) index[static_cast<std::size_t>(i)] = i;
+    int k = 0;
+    for (int i = 0; i < subset_size; ++i) {
+      const int j = i + static_cast<int>(rng.Below(static_cast<std::uint32_t>(n - i)));
+      std::swap(index[static_cast<std::size_t>(i)], index[static_cast<std::size_t>(j)]);
+      sub_labels[i] = labels[index[static_cast<std::size_t>(i)]];
+      sub_scores[i] = scores[index[static_cast<std::size_t>(i)]];
+      k += sub_labels[i];
+    }
+    if (k == 0) continue;  // no valid candidate on offer: drawn again
+    sum.ranked += ExpectedPicksRanked(sub_labels, sub_scores);
+    sum.random += ExpectedPicksRandom(subset_size, k);
+    ++d;
+  }
+  return {sum.ranked / draws, sum.random / draws};
 }
 
 double ExpectedPicksRandom(int num_candidates, int num_valid) {

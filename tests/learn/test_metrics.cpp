@@ -105,3 +105,41 @@ TEST_CASE("metrics: expected picks until a valid one, ranked and random", "[lear
   CHECK_THROWS_AS(dishload::ExpectedPicksRandom(3, 4), dishload::InvalidInput);
   CHECK_THROWS_AS(dishload::ExpectedPicksRanked(Eigen::VectorXi(0), Eigen::VectorXd(0)), dishload::InvalidInput);
 }
+
+TEST_CASE("metrics: expected picks on subsets agree with exhaustive enumeration of the subsets", "[learn][metrics]") {
+  // 9 candidates, 3 valid, distinct scores except one tie; subsets of 4. The exact conditional means over
+  // all C(9, 4) = 126 subsets holding a valid one, against the Monte Carlo estimate of 20000 draws.
+  const Eigen::VectorXi labels = (Eigen::VectorXi(9) << 0, 1, 0, 0, 1, 0, 0, 1, 0).finished();
+  const Eigen::VectorXd scores = (Eigen::VectorXd(9) << 0.9, 0.8, 0.8, 0.7, 0.3, 0.6, 0.5, 0.1, 0.95).finished();
+  double ranked = 0, random = 0;
+  int subsets = 0;
+  for (int mask = 0; mask < (1 << 9); ++mask) {
+    if (__builtin_popcount(static_cast<unsigned>(mask)) != 4) continue;
+    std::vector<int> l;
+    std::vector<double> s;
+    for (int i = 0; i < 9; ++i) {
+      if (!(mask >> i & 1)) continue;
+      l.push_back(labels[i]);
+      s.push_back(scores[i]);
+    }
+    const int k = std::accumulate(l.begin(), l.end(), 0);
+    if (k == 0) continue;
+    ranked += dishload::ExpectedPicksRanked(Eigen::Map<Eigen::VectorXi>(l.data(), 4),
+                                            Eigen::Map<Eigen::VectorXd>(s.data(), 4));
+    random += dishload::ExpectedPicksRandom(4, k);
+    ++subsets;
+  }
+  REQUIRE(subsets == 126 - 15);  // C(6, 4) = 15 subsets hold no valid candidate
+  ranked /= subsets;
+  random /= subsets;
+  const dishload::SubsetPicks mc = dishload::ExpectedPicksOnSubsets(labels, scores, 4, 20000, 3);
+  // Monte Carlo: the per-subset values lie in [1, 4], so the standard error is below 1.5 / sqrt(20000) ~ 0.011.
+  CHECK(mc.ranked == Approx(ranked).margin(0.05));
+  CHECK(mc.random == Approx(random).margin(0.05));
+  // The full set (or more) gives the plain figures exactly; bad arguments throw.
+  const dishload::SubsetPicks full = dishload::ExpectedPicksOnSubsets(labels, scores, 9);
+  CHECK(full.ranked == dishload::ExpectedPicksRanked(labels, scores));
+  CHECK(full.random == dishload::ExpectedPicksRandom(labels));
+  CHECK_THROWS_AS(dishload::ExpectedPicksOnSubsets(labels, scores, 0), dishload::InvalidInput);
+  CHECK_THROWS_AS(dishload::ExpectedPicksOnSubsets(Eigen::VectorXi::Zero(9), scores, 4), dishload::InvalidInput);
+}

@@ -7,6 +7,8 @@
 /// Labels are 0 / 1 (1 = valid placing point); predictions are 0 / 1; scores are any real numbers where
 /// larger means "more likely valid" (decision values or probabilities).
 
+#include <cstdint>
+
 #include <Eigen/Core>
 
 namespace dishload {
@@ -41,6 +43,20 @@ double RocAuc(const Eigen::VectorXi& labels, const Eigen::VectorXd& scores);
 /// expectation is m + (g + 1) / (v + 1). Returns +infinity when no candidate is valid. Throws InvalidInput
 /// on mismatched sizes, no candidates or non-finite scores.
 double ExpectedPicksRanked(const Eigen::VectorXi& labels, const Eigen::VectorXd& scores);
+
+/// The two expected picks when only `subset_size` candidates are on offer, as a placer that samples that
+/// many placing points (the paper's held-out set is 102): the means over `draws` uniformly random subsets of
+/// that size (Pcg32(seed); subsets without a valid candidate are drawn again, so both figures are
+/// conditioned on at least one valid candidate) of ExpectedPicksRanked and of ExpectedPicksRandom on the
+/// subset. A subset_size >= the number of candidates gives the full set's figures. Unlike those, they do
+/// not grow with the number of held-out candidates, so learning-curve points of different size compare.
+/// Throws InvalidInput as ExpectedPicksRanked, on no valid candidate, subset_size < 1 or draws < 1.
+struct SubsetPicks {
+  double ranked{0.0};
+  double random{0.0};
+};
+SubsetPicks ExpectedPicksOnSubsets(const Eigen::VectorXi& labels, const Eigen::VectorXd& scores, int subset_size,
+                                   int draws = 1000, std::uint64_t seed = 1);
 
 /// Expected number of candidates drawn uniformly at random without replacement until the first valid one:
 /// (N + 1) / (K + 1) for K valid among N. +infinity when K = 0. Throws InvalidInput on N < 1 or K outside
