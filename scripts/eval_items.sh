@@ -9,9 +9,10 @@
 #   scripts/eval_items.sh [BUILD_DIR] [COUNT]      (defaults: build, 340)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-build=${1:-$root/build}
+build=$(cd "${1:-$root/build}" && pwd)
 count=${2:-340}
-out=$root/docs/evaluation/items
+cd "$root"  # paths relative to the source tree, so that the outputs name no machine's directories
+out=docs/evaluation/items
 mkdir -p "$out"
 scenes=(dw1_lower_dinner_plate dw1_lower_salad_plate dw1_lower_saucer dw2_lower_dinner_plate dw2_lower_salad_plate
         dw2_upper_cereal_bowl dw2_upper_soup_bowl dw2_upper_mug dw2_upper_wine_glass dw2_upper_tumbler)
@@ -19,9 +20,9 @@ for s in "${scenes[@]}"; do
   name=${s}_${count}
   rm -f "$out/$name.json" "$out/$name.md" "$out/$name.log"
   echo "== $s ($count examples)"
-  if ! "$build/apps/eval_placer" --scene "$root/docs/scenes/$s.scene" --count "$count" --threads 2 \
+  if ! "$build/apps/eval_placer" --scene "docs/scenes/$s.scene" --count "$count" --threads 2 \
        --placing-points upper --title "$s" --json "$out/$name.json" --md "$out/$name.md" > "$out/$name.log" 2>&1; then
     tail -1 "$out/$name.log"
   fi
 done
-python3 "$root/scripts/eval_items_summary.py" "$out" "$count" "${scenes[@]}"
+python3 scripts/eval_items_summary.py "$out" "$count" "${scenes[@]}"
