@@ -6,7 +6,7 @@
 // "features = ..." configuration line), so a model never claims features it was not trained on.
 //
 // Bad input is an error naming the file and what is wrong, before anything is written: an unreadable file,
-// another schema or format version, missing columns (gen_training_data.h's parser), a non-finite feature
+// another schema or format version, missing columns (the parser of training_data.h), a non-finite feature
 // (the example index and the column), a single class, a feature definition the file does not state.
 #include <cmath>
 #include <cstdio>
