@@ -5,10 +5,15 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
 #include <utility>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -57,11 +62,12 @@ struct QuadNode {
 static_assert(sizeof(QuadNode) == 272, "QuadNode layout");
 
 // An item of work: a leaf (count > 0, child = first triangle) or an internal node (count == 0, child =
-// its node), with the lower bound it was queued with (squared distance, or ray entry t).
+// its node), with the float lower bound it was queued with (squared distance). Trivial, so that the
+// query stacks (fixed arrays) cost nothing to set up.
 struct Item {
-  int child{0};
-  int count{0};
-  double bound{0.0};
+  float bound;
+  int child;
+  int count;
 };
 
 // Query point in the single-precision frame of the quad nodes, with its slack.
@@ -88,6 +94,68 @@ inline Eigen::Array4f QuadBounds(const QuadNode& n, const QuadQuery& q) {
 // Float bounds are scaled by this before pruning: |R_f y|^2 <= (1 + 4e-7) |y|^2 for float-rounded axes
 // R_f, and the float sum of squares adds another 2e-7.
 constexpr double kQuadShrink = 1.0 - 4e-6;
+
+// The float pruning threshold for a best squared distance d2: the smallest float >= d2 / kQuadShrink
+// (+inf beyond float range). A float bound b > threshold implies b * kQuadShrink > d2: pruned safely.
+// The next float above f (f finite and not the largest), without a library call.
+inline float NextUp(float f) {
+  if (f == 0.0f) return std::numeric_limits<float>::denorm_min();
+  std::uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  bits += f > 0.0f ? 1 : -1;
+  std::memcpy(&f, &bits, sizeof bits);
+  return f;
+}
+
+inline float PruneThreshold(double d2) {
+  const double t = d2 / kQuadShrink;
+  if (!(t <= static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::infinity();
+  float f = static_cast<float>(t);
+  if (static_cast<double>(f) < t) f = NextUp(f);
+  return f;
+}
+
+constexpr int kBitCount[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+constexpr int kLowestBit[16] = {0, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
+
+// Which children of n to visit and in which order: bit j of the result is set when slot j is used and
+// its bound b[j] <= thr; then rank[j] is the number of kept children nearer than j (equal bounds by slot
+// order), so the kept ranks are 0 .. count - 1. Also stores the bounds in `bound`.
+inline int RankKept(const QuadNode& n, const Eigen::Array4f& b, float thr, float bound[4], int rank[4]) {
+#if defined(__SSE2__)
+  const __m128 B = _mm_loadu_ps(b.data());
+  _mm_storeu_ps(bound, B);
+  const __m128 used = _mm_cmpge_ps(_mm_loadu_ps(n.h[0].data()), _mm_setzero_ps());  // -inf when unused
+  const __m128 keep = _mm_and_ps(_mm_cmple_ps(B, _mm_set1_ps(thr)), used);
+  // Lane j compared with lane (j + s) % 4 for s = 1, 2, 3; on a tie the lower slot is nearer, which is
+  // the partner exactly when j + s >= 4.
+  __m128i r = _mm_setzero_si128();
+  auto count = [&](__m128 Bs, __m128 Ks, __m128 tie) {
+    const __m128 nearer = _mm_or_ps(_mm_cmplt_ps(Bs, B), _mm_and_ps(_mm_cmpeq_ps(Bs, B), tie));
+    r = _mm_sub_epi32(r, _mm_castps_si128(_mm_and_ps(nearer, Ks)));  // a true lane is -1
+  };
+  count(_mm_shuffle_ps(B, B, _MM_SHUFFLE(0, 3, 2, 1)), _mm_shuffle_ps(keep, keep, _MM_SHUFFLE(0, 3, 2, 1)),
+        _mm_castsi128_ps(_mm_set_epi32(-1, 0, 0, 0)));
+  count(_mm_shuffle_ps(B, B, _MM_SHUFFLE(1, 0, 3, 2)), _mm_shuffle_ps(keep, keep, _MM_SHUFFLE(1, 0, 3, 2)),
+        _mm_castsi128_ps(_mm_set_epi32(-1, -1, 0, 0)));
+  count(_mm_shuffle_ps(B, B, _MM_SHUFFLE(2, 1, 0, 3)), _mm_shuffle_ps(keep, keep, _MM_SHUFFLE(2, 1, 0, 3)),
+        _mm_castsi128_ps(_mm_set_epi32(-1, -1, -1, 0)));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(rank), r);
+  return _mm_movemask_ps(keep);
+#else
+  int kept = 0;
+  for (int j = 0; j < 4; ++j) {
+    bound[j] = b[j];
+    if (n.h[0](j) >= 0.0f && b[j] <= thr) kept |= 1 << j;
+  }
+  for (int j = 0; j < 4; ++j) {
+    rank[j] = 0;
+    for (int i = 0; i < 4; ++i)
+      if ((kept >> i & 1) && (b[i] < b[j] || (b[i] == b[j] && i < j))) ++rank[j];
+  }
+  return kept;
+#endif
+}
 
 // Asks for a node ahead of its visit (see PrefetchTriangles).
 inline void PrefetchQuad(const QuadNode* n) {
@@ -265,7 +333,7 @@ struct MeshTree::Impl {
   // rounding (~1e-16 of the coordinates) in refitting the half extents.
   QuadQuery MakeQuadQuery(const Eigen::Vector3d& p_MQ) const {
     const Eigen::Vector3d p = p_MQ - origin;
-    const double u = std::ldexp(1.0, -24);
+    constexpr double u = 1.0 / 16777216.0;  // 2^-24
     return QuadQuery{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
                      static_cast<float>(16.0 * u * (p.lpNorm<1>() + quad_extent))};
   }
@@ -598,10 +666,10 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
   m.pad = pad;
   m.origin = 0.5 * (lo + hi);
   if (m.nodes[0].is_leaf()) {
-    m.root = Item{m.nodes[0].first, m.nodes[0].count, 0.0};
+    m.root = Item{0.0f, m.nodes[0].first, m.nodes[0].count};
   } else {
     m.quads.reserve(m.nodes.size() / 2);
-    m.root = Item{m.BuildQuad(0), 0, 0.0};
+    m.root = Item{0.0f, m.BuildQuad(0), 0};
   }
   m.tris.resize(m.ordered.size());
   {
@@ -675,43 +743,67 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
   }
   // Depth-first, nearest child first, pruned by the squared distance to each box (a lower bound on the
   // distance to every triangle below it). d2_best starts at the search bound; a triangle at exactly the
-  // bound still counts, hence `>` in the pruning tests. The nearest child is visited at once, the others
-  // pushed farthest first.
+  // bound still counts, hence `>` in the pruning tests. The pruning compares the float bounds with
+  // `thr`, a float at least d2_best / kQuadShrink (PruneThreshold), so it never prunes a child that the
+  // double comparison b * kQuadShrink > d2_best would keep. A node's kept children are pushed farthest
+  // first, ordered by ranks computed in 4-wide SIMD without branches (RankKept). When the two nearest
+  // items on the stack are both internal nodes they are expanded together, so that their two
+  // independent chains of float work overlap in the pipeline instead of running one after the other.
   const QuadQuery q = MakeQuadQuery(p);
-  std::array<Item, kStackSize> stack;
+  float thr = PruneThreshold(d2_best);
+  // Capacity: the stack is groups of at most 4 siblings in order of non-decreasing depth, at most two
+  // groups per depth (a pair expansion adds one group for each of the two), so 8 per level of the
+  // 4-ary tree suffice: 8 (72 + 1) < 3 kStackSize. One more entry takes the writes of pruned children.
+  constexpr int kPairStackSize = 3 * kStackSize;
+  Item stack[kPairStackSize + 1];
   int top = 0;
-  Item cur = root;
-  for (;;) {
+  auto push_kept = [&](const QuadNode& n, int kept, const float* bound, const int* rank) {
+    const int nc = kBitCount[kept];
+    for (int j = 0; j < 4; ++j) {
+      const int at = (kept >> j & 1) ? top + nc - 1 - rank[j] : kPairStackSize;
+      stack[at] = Item{bound[j], n.child[j], n.count[j]};
+    }
+    for (int bits = kept; bits != 0; bits &= bits - 1) {
+      const int j = kLowestBit[bits];
+      if (n.count[j] > 0) PrefetchTriangles(&tris[n.child[j]]);
+      else PrefetchQuad(&quads[n.child[j]]);
+    }
+    top += nc;
+  };
+  auto visit = [&](const Item& cur) {
     if (cur.count > 0) {
+      const double before = d2_best;
       test_leaf(cur.child, cur.count);
+      if (d2_best != before) thr = PruneThreshold(d2_best);
     } else {
       const QuadNode& n = quads[cur.child];
-      const Eigen::Array4f bf = QuadBounds(n, q);
-      Item cand[4];
-      int nc = 0;
-      for (int j = 0; j < 4; ++j) {
-        const double b = static_cast<double>(bf[j]) * kQuadShrink;
-        if (n.count[j] < 0 || b > d2_best) continue;
-        if (n.count[j] > 0) PrefetchTriangles(&tris[n.child[j]]);
-        else PrefetchQuad(&quads[n.child[j]]);
-        // Insertion into cand, sorted by descending bound.
-        int k = nc++;
-        while (k > 0 && cand[k - 1].bound < b) {
-          cand[k] = cand[k - 1];
-          --k;
-        }
-        cand[k] = Item{n.child[j], n.count[j], b};
-      }
-      if (nc > 0) {
-        for (int k = 0; k < nc - 1; ++k) stack[top++] = cand[k];
-        cur = cand[nc - 1];
-        continue;
-      }
+      float bound[4];
+      int rank[4];
+      const int kept = RankKept(n, QuadBounds(n, q), thr, bound, rank);
+      push_kept(n, kept, bound, rank);
     }
-    // Pop the next node still worth visiting.
-    while (top > 0 && stack[top - 1].bound > d2_best) --top;
+  };
+  stack[top++] = root;
+  for (;;) {
+    while (top > 0 && stack[top - 1].bound > thr) --top;
     if (top == 0) break;
-    cur = stack[--top];
+    const Item a = stack[--top];
+    while (top > 0 && stack[top - 1].bound > thr) --top;
+    if (top > 0 && a.count == 0 && stack[top - 1].count == 0) {
+      // Two internal nodes at once: their bounds are independent chains that overlap in the pipeline.
+      const Item b = stack[--top];
+      const QuadNode& na = quads[a.child];
+      const QuadNode& nb = quads[b.child];
+      const Eigen::Array4f ba = QuadBounds(na, q), bb = QuadBounds(nb, q);
+      float bound_a[4], bound_b[4];
+      int rank_a[4], rank_b[4];
+      const int kept_a = RankKept(na, ba, thr, bound_a, rank_a);
+      const int kept_b = RankKept(nb, bb, thr, bound_b, rank_b);
+      push_kept(nb, kept_b, bound_b, rank_b);  // b was the farther: its children go below a's
+      push_kept(na, kept_a, bound_a, rank_a);
+    } else {
+      visit(a);
+    }
   }
   *best_d2 = d2_best;
   return best_slot;
@@ -866,7 +958,7 @@ std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double d
     test_leaf(0, static_cast<int>(m.tris.size()));  // too far for the float bounds
   } else {
     const QuadQuery q = m.MakeQuadQuery(p_MQ);
-    std::array<Item, kStackSize> stack;
+    Item stack[kStackSize];
     int top = 0;
     stack[top++] = m.root;
     while (top > 0) {
@@ -878,7 +970,7 @@ std::vector<int> MeshTree::TrianglesWithin(const Eigen::Vector3d& p_MQ, double d
       const QuadNode& n = m.quads[cur.child];
       const Eigen::Array4f b = QuadBounds(n, q);
       for (int j = 0; j < 4; ++j)
-        if (n.count[j] >= 0 && static_cast<double>(b[j]) * kQuadShrink <= r2) stack[top++] = {n.child[j], n.count[j], 0.0};
+        if (n.count[j] >= 0 && static_cast<double>(b[j]) * kQuadShrink <= r2) stack[top++] = {0.0f, n.child[j], n.count[j]};
     }
   }
   std::sort(out.begin(), out.end());
