@@ -11,7 +11,7 @@
 #include <unordered_map>
 #include <utility>
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(DISHLOAD_NO_SIMD)
 #include <emmintrin.h>
 #endif
 
@@ -122,7 +122,7 @@ constexpr int kLowestBit[16] = {0, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0};
 // its bound b[j] <= thr; then rank[j] is the number of kept children nearer than j (equal bounds by slot
 // order), so the kept ranks are 0 .. count - 1. Also stores the bounds in `bound`.
 inline int RankKept(const QuadNode& n, const Eigen::Array4f& b, float thr, float bound[4], int rank[4]) {
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(DISHLOAD_NO_SIMD)
   const __m128 B = _mm_loadu_ps(b.data());
   _mm_storeu_ps(bound, B);
   const __m128 used = _mm_cmpge_ps(_mm_loadu_ps(n.h[0].data()), _mm_setzero_ps());  // -inf when unused
