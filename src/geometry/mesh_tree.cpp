@@ -753,9 +753,9 @@ int MeshTree::Impl::Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint*
   // b * kQuadShrink > d2_best would keep. A node's kept children are visited in order of the distance
   // from the query to their box centres, not of their lower bounds: near the top of the tree the query
   // lies inside several boxes (bounds all 0), and the centre distance finds a near triangle sooner, so
-  // that the bound tightens sooner (bench_mesh_tree: ~20-30% fewer microseconds per query than ordering
+  // that the bound tightens sooner (bench_mesh_tree: 13-32% fewer microseconds per query than ordering
   // by the lower bound). The order comes from ranks computed in 4-wide SIMD without branches (RankKept);
-  // the children are pushed last first. When the two items on top of the stack are both internal nodes
+  // the nearest is pushed last, onto the top. When the two items on top of the stack are both internal nodes
   // they are expanded together, so that their two independent chains of float work overlap in the
   // pipeline.
   const QuadQuery q = MakeQuadQuery(p);
