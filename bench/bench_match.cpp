@@ -1,7 +1,8 @@
 // Database matching (paper IV.A) on synthetic partial scans of the kitchen database: top-1 accuracy, pose
 // errors (modulo the rotational symmetry of revolved items) and times, for 1 and 3 merged views, on one
 // thread. Usage: bench_match [num_scans=50] [voxel_mm=2] [samples_per_view=3000]. Environment:
-// BENCH_VERBOSE=1 prints every scan; BENCH_NOISE=<m> fixes the noise sigma (default uniform in 1-3 mm).
+// BENCH_VERBOSE=1 prints every scan; BENCH_NOISE=<m> fixes the noise sigma (default uniform in 1-3 mm);
+// BENCH_SEED=<k> draws another scan set (default 0, the set of the figures in BENCHMARKS.md).
 // The noise is added to the object before scaling, so it is a * sigma in the scan (a in [0.8, 1.2]).
 // Level sets are cached in ./bench_match_cache (run from the build tree).
 #include <algorithm>
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
   const int samples = argc > 3 ? std::atoi(argv[3]) : 3000;  // surface samples per view, before culling
   omp_set_num_threads(1);
   const bool verbose = std::getenv("BENCH_VERBOSE") != nullptr;
+  const std::uint64_t seed = std::getenv("BENCH_SEED") != nullptr ? std::strtoull(std::getenv("BENCH_SEED"), nullptr, 10) : 0;
   const std::string manifest = std::string(DISHLOAD_SOURCE_DIR) + "/assets/objects/manifest.csv";
   dishload::LevelSetConfig ls;
   ls.voxel_size = voxel_mm * 1e-3;
@@ -75,13 +77,14 @@ int main(int argc, char** argv) {
   dishload::bench::JsonLine json("match");
   json.Add("num_scans", num_scans);
   json.Add("voxel_mm", voxel_mm);
+  json.Add("seed", static_cast<double>(seed));
   json.Add("database_load_s", t_db);
   std::printf("database: %zu objects, level sets at %.1f mm, loaded/built in %.2f s\n", database.size(), voxel_mm,
               t_db);
   std::printf("%-6s %-7s %7s %9s %9s %9s %9s %9s %9s %10s %10s\n", "views", "normals", "top1%", "rot_med",
               "rot_p90", "trn_med", "trn_p90", "scl_med%", "scl_p90%", "obj_ms", "db_ms");
   for (const auto& [views, normals] : {std::pair{1, false}, std::pair{1, true}, std::pair{3, false}, std::pair{3, true}}) {
-    dishload::Pcg32 rng(1234 + views);  // the same scans with and without normals
+    dishload::Pcg32 rng(1234 + views + 1000 * seed);  // the same scans with and without normals
     int correct = 0;
     std::vector<double> rot, trn, scl, obj_ms, db_ms;
     for (int n = 0; n < num_scans; ++n) {
@@ -95,7 +98,7 @@ int main(int argc, char** argv) {
       if (const char* e = std::getenv("BENCH_NOISE")) sc.noise_sigma = std::atof(e);
       dishload::PointCloud scan_M;  // per view: points, and normals toward that view's sensor
       for (int v = 0; v < views; ++v) {
-        sc.seed = 100 + 7 * n + v;
+        sc.seed = 100 + 7 * n + v + 100000 * seed;
         dishload::PointCloud view;
         view.points = dishload::SimulatePartialScan(trees[item], {eyes[v]}, sc);
         if (view.size() < 3) continue;

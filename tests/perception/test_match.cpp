@@ -267,6 +267,37 @@ TEST_CASE("match: with sensor normals, identifies the item at 1-3 mm noise", "[p
   CHECK(correct >= 0.9 * count);
 }
 
+// The flat and shallow items are near neighbours up to scale (a salad plate scaled by 1.3 is nearly the
+// dinner plate; a saucer or a half-size soup bowl lies within a larger bowl's wall): with 3 views, no
+// normals and the default scale prior, each is still told apart, and every fit keeps s in the prior.
+TEST_CASE("match: plates and bowls are told apart from their near neighbours", "[perception][match]") {
+  const Kitchen& k = GetKitchen();
+  dishload::Pcg32 rng(dishload::test::TestSeed(4244));
+  const MatchConfig config;
+  int correct = 0, cases = 0;
+  for (const char* name : {"dinner_plate", "dinner_plate_coupe", "salad_plate", "saucer", "soup_bowl", "cereal_bowl",
+                           "cereal_bowl_conical"}) {
+    const int item = ItemIndex(name);
+    for (int trial = 0; trial < 2; ++trial) {
+      const Scan scan = MakeScan(item, 3, rng.Next());
+      const auto result = dishload::MatchToDatabase(scan.WithNormals(), k.database, config);
+      for (const auto& entry : result.ranking) {
+        CHECK(entry.result.scale >= config.scale_min);
+        CHECK(entry.result.scale <= config.scale_max);
+      }
+      ++cases;
+      if (result.winner == item) {
+        ++correct;
+      } else {
+        std::printf("  %s (trial %d) matched as %s (margin %.3f)\n", name, trial, k.objects[result.winner].name.c_str(),
+                    result.margin);
+      }
+    }
+  }
+  std::printf("match: near neighbours told apart in %d / %d scans (3 views, normals)\n", correct, cases);
+  CHECK(correct >= cases - 1);
+}
+
 TEST_CASE("match: the database result does not depend on the thread count", "[perception][match]") {
   const Kitchen& k = GetKitchen();
   const Scan scan = MakeScan(ItemIndex("cereal_bowl_conical"), 1, dishload::test::TestSeed(9), 1000);

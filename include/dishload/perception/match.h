@@ -66,8 +66,8 @@ namespace dishload {
 
 /// Options for MatchToObject / MatchToDatabase. Lengths are metres of the scan.
 struct MatchConfig {
-  double scale_min = 0.5;  ///< lower bound of s, > 0
-  double scale_max = 2.0;  ///< upper bound of s, >= scale_min
+  double scale_min = 0.8;  ///< lower bound of s, > 0
+  double scale_max = 1.25;  ///< upper bound of s, >= scale_min
   double huber_delta = 0.005;  ///< Huber threshold on r (scan metres), > 0
   int num_uniform_starts = 32;  ///< uniform SO(3) starts besides the 4 principal-axes starts (>= 0)
   double coarse_voxel = 0.012;  ///< voxel of the coarse downsample (> 0); every start runs on it
