@@ -41,6 +41,27 @@
 /// start runs on a voxel-downsampled scan (coarse_voxel); the best `num_refine` distinct results continue on
 /// a finer downsample (fine_voxel) and the best one finishes on the full scan.
 ///
+/// ### Scale prior: why the range is [0.8, 1.25] (decision, measured with bench_match)
+/// D is one-sided: it measures how far the scan lies from the model, never how much of the model the scan
+/// leaves unexplained. A partial scan therefore fits a *larger* item that contains a similar piece at
+/// least as well as its own item: with the old range [0.5, 2] every misidentification on bench_match's
+/// scan sets went to a larger item at s*a = 0.49-0.59 (a = the scan's true size factor): a soup bowl scan
+/// at half size inside a cereal bowl, a cereal bowl in the wine glass's cup, a salad plate in a saucer's
+/// well, a coupe plate in a salad plate. In each case the true item's own fit had converged (its residual
+/// was below that of its true pose): the runner-up genuinely fitted better, by margins of 0.5-12%. With 3
+/// views both faces of the thin walls are seen and the scan's whole wall can sink into the larger item's
+/// single wall (56-71% of the points inside its material, against 33-57% for the true fit), which is why 3
+/// views without normals were worse than 1 view (88 against 92% top-1 over 50 scans). The default range
+/// now encodes what a kitchen database means: an item in the world is 0.8 to 1.25 times the size of its
+/// database model (s is the inverse of that size factor). Inside that prior the remaining confusion is
+/// dinner plate against salad plate: the salad plate scaled by 1.31 is the dinner plate to within 1-2 mm
+/// (diameter, well, rim height, foot ring), so a dinner plate at 0.8-0.95 of its size is the salad plate
+/// at 1.05-1.25 up to a 0.7 mm difference in wall thickness and about 1.5 mm of rim height, at the level
+/// of 1-3 mm noise. Coverage terms (the fraction of the model's visible surface explained) would address
+/// the one-sidedness itself; they need the views' directions and occlusion and are not implemented.
+/// Making the normal side correction also apply to points pushed right through a wall (outside its far
+/// face) was tried and measured worse (49 against 50 of 50, residuals above sigma^2): not kept.
+///
 /// ### Known bias (measured with bench_match, 3 views)
 /// Without normals the estimated scale comes out low: by 0.2-0.4% on noise-free scans, ~0.8% (median)
 /// with 1 mm noise, ~2% with 1-3 mm and ~3.5% with 3 mm. The main cause is the thin walls of the kitchen
