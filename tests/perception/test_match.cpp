@@ -298,6 +298,39 @@ TEST_CASE("match: plates and bowls are told apart from their near neighbours", "
   CHECK(correct >= cases - 1);
 }
 
+// The mechanism behind the default scale prior (match.h): D is one-sided, so a larger item that contains a
+// similar piece explains a partial scan about as well as the scan's own item. A soup bowl seen from 3 views
+// (both faces of its wall) sinks at about half size into the cereal bowl's wall: with the range [0.5, 2]
+// the cereal bowl fits nearly as well as, or better than, the soup bowl itself; inside the default prior
+// it fits clearly worse.
+TEST_CASE("match: the scale prior rules out a larger item explaining the scan as a part of itself",
+          "[perception][match]") {
+  const Kitchen& k = GetKitchen();
+  const int soup = ItemIndex("soup_bowl"), cereal = ItemIndex("cereal_bowl");
+  dishload::Pcg32 rng(dishload::test::TestSeed(4245));
+  MatchConfig wide;
+  wide.scale_min = 0.5;
+  wide.scale_max = 2.0;
+  const MatchConfig prior;
+  for (int trial = 0; trial < 3; ++trial) {
+    const Scan scan = MakeScan(soup, 3, rng.Next(), 2000, 0.002, 0.003);
+    const MatchResult own = dishload::MatchToObject(scan.p_S, k.database[soup].psi, k.database[soup].shape, prior);
+    const MatchResult part_wide =
+        dishload::MatchToObject(scan.p_S, k.database[cereal].psi, k.database[cereal].shape, wide);
+    const MatchResult part = dishload::MatchToObject(scan.p_S, k.database[cereal].psi, k.database[cereal].shape, prior);
+    std::printf("  soup bowl scan %d (a %.3f): own %.3g at s*a %.3f; cereal bowl %.3g at s*a %.3f in [0.5, 2], "
+                "%.3g at s*a %.3f in the prior\n",
+                trial, scan.a, own.mean_sq_residual, own.scale * scan.a, part_wide.mean_sq_residual,
+                part_wide.scale * scan.a, part.mean_sq_residual, part.scale * scan.a);
+    CAPTURE(trial, scan.a, own.mean_sq_residual, part_wide.mean_sq_residual, part_wide.scale, part.mean_sq_residual);
+    CHECK(std::abs(own.scale * scan.a - 1.0) < 0.05);
+    CHECK(part_wide.scale * scan.a < 0.7);  // the part-of-a-larger-item fit
+    CHECK(part_wide.mean_sq_residual < 1.25 * own.mean_sq_residual);
+    CHECK(part.scale >= prior.scale_min);
+    CHECK(part.mean_sq_residual > 1.5 * own.mean_sq_residual);
+  }
+}
+
 TEST_CASE("match: the database result does not depend on the thread count", "[perception][match]") {
   const Kitchen& k = GetKitchen();
   const Scan scan = MakeScan(ItemIndex("cereal_bowl_conical"), 1, dishload::test::TestSeed(9), 1000);
