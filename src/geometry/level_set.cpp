@@ -118,6 +118,53 @@ LevelSetField::LevelSetField(const Eigen::Vector3d& origin, double voxel_size, c
   }
   inv_voxel_size_ = 1.0 / voxel_size_;
   upper_ = origin_ + voxel_size_ * (dims_.array() - 1).cast<double>().matrix();
+  // Block b covers cells [b B, b B + B - 1] and so nodes [b B, b B + B] along each axis.
+  const int B = kLevelSetBlock;
+  const Eigen::Vector3i cells = dims_.array() - 1;
+  block_dims_ = (cells.array() + B - 1) / B;
+  block_min_.assign(static_cast<std::size_t>(block_dims_.prod()), std::numeric_limits<float>::infinity());
+  for (int k = 0; k < dims_.z(); ++k) {
+    for (int j = 0; j < dims_.y(); ++j) {
+      for (int i = 0; i < dims_.x(); ++i) {
+        const float v = values_[Index(i, j, k)];
+        // A node on a block boundary belongs to the blocks on both sides.
+        const int i0 = std::max(0, (i - 1) / B), i1 = std::min(block_dims_.x() - 1, i / B);
+        const int j0 = std::max(0, (j - 1) / B), j1 = std::min(block_dims_.y() - 1, j / B);
+        const int k0 = std::max(0, (k - 1) / B), k1 = std::min(block_dims_.z() - 1, k / B);
+        for (int bk = k0; bk <= k1; ++bk) {
+          for (int bj = j0; bj <= j1; ++bj) {
+            for (int bi = i0; bi <= i1; ++bi) {
+              float& m = block_min_[bi + static_cast<std::size_t>(block_dims_.x()) * (bj + static_cast<std::size_t>(block_dims_.y()) * bk)];
+              m = std::min(m, v);
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+Eigen::Vector3i LevelSetField::CellOf(const Eigen::Vector3d& p_MQ) const {
+  Eigen::Vector3i cell;
+  for (int a = 0; a < 3; ++a) {
+    const double f = (p_MQ[a] - origin_[a]) * inv_voxel_size_;
+    // f >= 0 inside the box, so truncation is the floor (no libm call on the hot path).
+    const int i = f > 0.0 ? static_cast<int>(f) : 0;
+    cell[a] = std::min(i, dims_[a] - 2);
+  }
+  return cell;
+}
+
+bool LevelSetField::IsAtLeast(const Eigen::Vector3d& p_MQ, double distance) const {
+  if (!p_MQ.allFinite()) return false;
+  // Outside the box the value is the clamped point's value plus the distance to the box.
+  const Eigen::Vector3d p_MC = p_MQ.cwiseMax(origin_).cwiseMin(upper_);
+  const double outside = p_MC == p_MQ ? 0.0 : (p_MQ - p_MC).norm();
+  const Eigen::Vector3i block = CellOf(p_MC) / kLevelSetBlock;
+  const float m =
+      block_min_[block.x() + static_cast<std::size_t>(block_dims_.x()) * (block.y() + static_cast<std::size_t>(block_dims_.y()) * block.z())];
+  // The trilinear value is a convex combination of the cell's 8 samples, all in the block.
+  return static_cast<double>(m) + outside - 1e-12 >= distance;
 }
 
 bool LevelSetField::Contains(const Eigen::Vector3d& p_MQ) const {
@@ -125,13 +172,11 @@ bool LevelSetField::Contains(const Eigen::Vector3d& p_MQ) const {
 }
 
 double LevelSetField::InterpolateInside(const Eigen::Vector3d& p_MQ, Eigen::Vector3d* grad_M) const {
-  int cell[3];
+  const Eigen::Vector3i cell = CellOf(p_MQ);
   double t[3];
   for (int a = 0; a < 3; ++a) {
     const double f = (p_MQ[a] - origin_[a]) * inv_voxel_size_;
-    const int i = std::min(std::max(static_cast<int>(std::floor(f)), 0), dims_[a] - 2);
-    cell[a] = i;
-    t[a] = std::min(std::max(f - i, 0.0), 1.0);
+    t[a] = std::min(std::max(f - cell[a], 0.0), 1.0);
   }
   const std::int64_t sx = 1, sy = dims_.x(), sz = static_cast<std::int64_t>(dims_.x()) * dims_.y();
   const float* c = values_.data() + Index(cell[0], cell[1], cell[2]);

@@ -85,7 +85,8 @@ struct RememberedContact {
 
 // Environment points within `margin` of (or inside) a body, from the body's narrow-band level set: the
 // cloud tree is walked against the body's root box (posed into W, grown by the margin), and each point in
-// the box is looked up in the field, O(1) per point. Where the field is clamped (deeper than its band) the
+// the box is looked up in the field, O(1) per point: first in the field's coarse block minima, which rule out
+// most points in the box of a cup or a bowl (far from its walls) without the trilinear look-up. Where the field is clamped (deeper than its band) the
 // exact OBB-tree signed distance is used instead.
 template <class Add>
 void QueryLevelSet(const CloudTree& cloud, const RigidShape& shape, const Eigen::Isometry3d& X_WM, double margin,
@@ -127,6 +128,7 @@ void QueryLevelSet(const CloudTree& cloud, const RigidShape& shape, const Eigen:
       const Eigen::Vector3d p_Box = R_BoxW * (p_W - box_W.center);
       if ((p_Box.cwiseAbs().array() > half.array()).any()) continue;
       const Eigen::Vector3d p_M = R_MW * (p_W - X_WM.translation());
+      if (field.IsAtLeast(p_M, margin)) continue;  // far from the body: one coarse look-up, no interpolation
       Eigen::Vector3d grad_M;
       double phi = field.ValueAndGradient(p_M, &grad_M);
       if (phi >= margin) continue;

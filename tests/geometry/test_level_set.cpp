@@ -798,3 +798,42 @@ TEST_CASE("level_set: LoadOrBuildLevelSet caches by mesh fingerprint and config"
   CHECK(ReadBytes(path) == bytes);
   dishload::SetWarningSink(previous);
 }
+
+TEST_CASE("level_set: IsAtLeast never rules out a point whose value is below the distance", "[geometry][level_set]") {
+  // Fields of a sphere, clamped to a narrow band and not, queried in and around the grid box: whenever
+  // IsAtLeast(p, d) is true, Value(p) >= d (brute force: the full interpolation); and it is true for every
+  // point whose distance minus a block diagonal is beyond d (so that it culls what it can).
+  dishload::Pcg32 rng(dishload::test::TestSeed());
+  const int n = dishload::test::TestCount(200000);
+  for (const double band : {0.004, std::numeric_limits<double>::infinity()}) {
+    LevelSetConfig config;
+    config.voxel_size = 0.003;
+    config.padding = 0.01;
+    config.narrow_band = band;
+    const dishload::LevelSetField field = dishload::BuildLevelSet(
+        [](const Eigen::Vector3d& p) { return p.norm() - 0.05; }, Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-0.05), Eigen::Vector3d::Constant(0.05)), config);
+    const double block_diag = std::sqrt(3.0) * dishload::kLevelSetBlock * field.voxel_size();
+    int wrong = 0, far = 0, culled_far = 0;
+    for (int q = 0; q < n; ++q) {
+      const Eigen::Vector3d p(rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08));
+      const double d = rng.Uniform(-0.01, 0.01);
+      const double v = field.Value(p);
+      const bool at_least = field.IsAtLeast(p, d);
+      wrong += at_least && v < d;
+      // Every sample of the block that IsAtLeast reads is within block_diag of p (or of p's closest box
+      // point C, where the outside term adds |p - C| back), so these points must be ruled in.
+      if (std::min(band, p.norm() - 0.05 - block_diag) > d + 1e-9) {
+        ++far;
+        culled_far += at_least;
+      }
+    }
+    INFO("band " << band << ": " << far << " far points, " << culled_far << " culled");
+    CHECK(wrong == 0);
+    REQUIRE(far > n / 10);
+    CHECK(culled_far == far);
+  }
+  const dishload::LevelSetField field = dishload::BuildLevelSet(
+      [](const Eigen::Vector3d& p) { return p.norm() - 0.05; },
+      Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-0.05), Eigen::Vector3d::Constant(0.05)), LevelSetConfig{});
+  CHECK_FALSE(field.IsAtLeast(Eigen::Vector3d(std::nan(""), 0.0, 0.0), -1.0));
+}

@@ -74,6 +74,9 @@ struct LevelSetConfig {
 /// whatever the thread, so that the field does not depend on the thread count.
 using SignedDistanceFunction = std::function<double(const Eigen::Vector3d& p_MQ)>;
 
+/// Cells per block edge of the coarse grid of block minima behind LevelSetField::IsAtLeast.
+inline constexpr int kLevelSetBlock = 4;
+
 /// A sampled signed distance field on a regular grid in the mesh frame M. A value type (copyable,
 /// movable); all queries are const and thread-safe.
 class LevelSetField {
@@ -110,6 +113,13 @@ class LevelSetField {
 
   /// Whether p_MQ is inside or on the grid box (where the field is a pure interpolant).
   bool Contains(const Eigen::Vector3d& p_MQ) const;
+
+  /// A cheap conservative test for culling: true only if Value(p_MQ) >= distance (up to 1e-12 m of
+  /// rounding); false says nothing. It reads one entry of a coarse grid of block minima (blocks of
+  /// kLevelSetBlock^3 cells, a few hundred kB where the field is megabytes) instead of the eight corner
+  /// samples, so that a caller can skip the many query points far from the surface (a container's points
+  /// inside the bounding box of a cup, say) before the full interpolation. False for a non-finite point.
+  bool IsAtLeast(const Eigen::Vector3d& p_MQ, double distance) const;
   /// @}
 
   // ---------------------------------------------------------------------------------------------------
@@ -156,12 +166,19 @@ class LevelSetField {
   // Trilinear value and gradient at a point inside (or on) the grid box.
   double InterpolateInside(const Eigen::Vector3d& p_MQ, Eigen::Vector3d* grad_M) const;
 
+  // Cell indices of the cell InterpolateInside reads for a point inside (or on) the grid box.
+  Eigen::Vector3i CellOf(const Eigen::Vector3d& p_MQ) const;
+
   Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
   Eigen::Vector3d upper_{Eigen::Vector3d::Zero()};
   double voxel_size_{0.0};
   double inv_voxel_size_{0.0};
   Eigen::Vector3i dims_{Eigen::Vector3i::Zero()};
   std::vector<float> values_;
+  // Minimum sample over the nodes of each block of kLevelSetBlock^3 cells (their corners included), x
+  // fastest, block_dims_ blocks along each axis; derived from values_ on construction.
+  Eigen::Vector3i block_dims_{Eigen::Vector3i::Zero()};
+  std::vector<float> block_min_;
   std::uint64_t source_fingerprint_{0};
   LevelSetConfig config_;
 };
