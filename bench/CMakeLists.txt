@@ -8,3 +8,6 @@ foreach(src ${bench_sources})
   target_compile_definitions(${name} PRIVATE DISHLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   dishload_set_warnings(${name})
 endforeach()
+# The matching benchmark runs PCL's scaled ICP as its baseline.
+target_link_libraries(bench_match_sensors PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES}
+                      ${PCL_SEARCH_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES})
