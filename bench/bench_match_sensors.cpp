@@ -16,9 +16,10 @@
 // of the centre of a 0.4 m x 0.4 m table (top at z = 0 of W), and a sensor 0.6-0.8 m from the item's middle
 // at 30-60 deg elevation, any azimuth. The 3 views are turntable views 45 deg apart about the vertical axis
 // through the item (view 0 is the 1-view scan). Our matcher gets the points with their normals (match.h,
-// default MatchConfig). Each view: voxel 3 mm, statistical outlier removal,
-// normals toward its sensor; the views merged (3 mm), the table plane segmented (SegmentFromSupport,
-// points more than 10 mm above it), outliers removed again. Level sets (2 mm) are cached in
+// default MatchConfig). Each view: voxel 4 mm, statistical outlier removal,
+// normals toward its sensor; the views merged (4 mm), the table plane segmented (SegmentFromSupport:
+// inliers within max(2 mm, 2.5 sigma), object points more than max(3 mm, 3 sigma) above it, sigma the
+// sensor's noise at the item's range, which a robot knows), outliers removed again. Level sets (2 mm) are cached in
 // ./bench_match_cache (run from the build tree, shared with bench_match).
 //
 // Baseline: pcl::IterativeClosestPoint with TransformationEstimationSVDScale, scan (source) against each
@@ -82,7 +83,7 @@ using Eigen::Vector3d;
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr double kVoxel = 0.003;  // m: views and their merge are downsampled to it (SwissRanger's pixel pitch at 0.7 m)
+constexpr double kVoxel = 0.004;  // m: views and their merge are downsampled to it (the matcher's fine_voxel)
 
 struct Errors {
   double rotation_deg, translation_mm, scale_pct;
@@ -242,8 +243,11 @@ MatchResult ToMatchResult(const Matrix4d& T) {
 
 // The object's points in W from views_S[k] (sensor frame) placed by X_WS[k]: per view a kVoxel
 // downsample, statistical outlier removal and normals toward its sensor; the views merged (kVoxel), the table
-// plane segmented (points more than 10 mm above it) and outliers removed again.
-PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vector<Isometry3d>& X_WS) {
+// plane segmented and outliers removed again. `sigma`: the sensor's depth noise at the item's range; the
+// plane's RANSAC inliers are within max(2 mm, 2.5 sigma) of it, the object is every point more than
+// max(3 mm, 3 sigma) above it (a fixed 10-15 mm would cut away the floor of an upright plate, 6 mm high).
+PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vector<Isometry3d>& X_WS,
+                         double sigma) {
   PointCloud merged_W;
   for (size_t k = 0; k < views_S.size(); ++k) {
     PointCloud v;
@@ -258,7 +262,8 @@ PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vect
   }
   merged_W = dishload::VoxelDownsample(merged_W, kVoxel);
   dishload::SupportSegmentationConfig seg;
-  seg.min_height = 0.010;
+  seg.distance_threshold = std::max(0.002, 2.5 * sigma);
+  seg.min_height = std::max(0.003, 3.0 * sigma);
   return dishload::RemoveStatisticalOutliers(dishload::SegmentFromSupport(merged_W, seg).object, {});
 }
 
@@ -479,7 +484,7 @@ int main(int argc, char** argv) {
             reg.method = dishload::RegistrationMethod::kGicp;
             X_WS_used = dishload::RegisterViews(views_S, X_WS_init, reg).X_WS;
           }
-          object = SegmentObject(views_S, X_WS_used);
+          object = SegmentObject(views_S, X_WS_used, sensor_config.CalcNoiseStd(dist));
         } catch (const dishload::Error& e) {
           ++num_failures;
           std::printf("  %s v%d #%d: %s\n", sensors[si].c_str(), views, n, e.what());
