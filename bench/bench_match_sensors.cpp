@@ -8,7 +8,8 @@
 // BENCH_BASELINE_SCANS=N (default 10): the first N scans of each sensor also run the PCL baseline (0: none);
 // BENCH_REGISTER=1: the 3 views are merged by RegisterViews (GICP seeded by believed poses with 30 mm RMS /
 // 5 deg error) instead of by their true poses; BENCH_NOISE_FREE=1 turns the sensors' noise and flying pixels
-// off (a check of the pipeline); BENCH_VERBOSE=1 prints every scan.
+// off (a check of the pipeline); BENCH_NO_TABLE=1 scans the item alone (no table, no plane segmentation: the
+// matcher's accuracy without the segmentation's losses); BENCH_VERBOSE=1 prints every scan.
 //
 // Scene of scan n (the same for every sensor; the sensor's noise seed is 1 + 1000 k + n for sensor k in the
 // list): Pcg32(1000, n) draws a database item, a scale a in [0.8, 1.2] (the mesh
@@ -247,7 +248,7 @@ MatchResult ToMatchResult(const Matrix4d& T) {
 // plane's RANSAC inliers are within max(2 mm, 2.5 sigma) of it, the object is every point more than
 // max(3 mm, 3 sigma) above it (a fixed 10-15 mm would cut away the floor of an upright plate, 6 mm high).
 PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vector<Isometry3d>& X_WS,
-                         double sigma) {
+                         double sigma, bool no_table) {
   PointCloud merged_W;
   for (size_t k = 0; k < views_S.size(); ++k) {
     PointCloud v;
@@ -261,6 +262,7 @@ PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vect
     merged_W.normals.insert(merged_W.normals.end(), v.normals.begin(), v.normals.end());
   }
   merged_W = dishload::VoxelDownsample(merged_W, kVoxel);
+  if (no_table) return dishload::RemoveStatisticalOutliers(merged_W, {});
   dishload::SupportSegmentationConfig seg;
   seg.distance_threshold = std::max(0.002, 2.5 * sigma);
   seg.min_height = std::max(0.003, 3.0 * sigma);
@@ -349,6 +351,7 @@ int main(int argc, char** argv) {
   const int baseline_scans = EnvInt("BENCH_BASELINE_SCANS", 10);
   const bool register_views = EnvInt("BENCH_REGISTER", 0) != 0;
   const bool noise_free = EnvInt("BENCH_NOISE_FREE", 0) != 0;
+  const bool no_table = EnvInt("BENCH_NO_TABLE", 0) != 0;
   const bool verbose = std::getenv("BENCH_VERBOSE") != nullptr;
   const std::vector<std::string> sensors =
       Split(std::getenv("BENCH_SENSORS") ? std::getenv("BENCH_SENSORS") : "swissranger,bumblebee,laser_line");
@@ -415,6 +418,7 @@ int main(int argc, char** argv) {
   json.Add("baseline_scans_per_sensor", baseline_scans);
   json.Add("views_merged_by", register_views ? "RegisterViews_gicp" : "true_poses");
   json.Add("noise_free", noise_free ? 1 : 0);
+  json.Add("no_table", no_table ? 1 : 0);
   json.Add("database_load_s", t_db);
   std::printf("database: %d items, level sets at 2 mm, loaded/built in %.2f s; %d scans per sensor, PCL baseline "
               "on the first %d; views merged by %s\n",
@@ -456,6 +460,7 @@ int main(int argc, char** argv) {
       scene[0].X_WM.translation() = Vector3d(0, 0, -0.025);
       scene[1].tree = std::make_shared<const dishload::MeshTree>(dishload::MeshTree::Build(mesh));
       scene[1].X_WM = X_WO;
+      if (no_table) scene.erase(scene.begin());
       const Vector3d middle(xy.x(), xy.y(), 0.5 * (z_max - z_min));
       const Vector3d eye = middle + dist * Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       const std::vector<Isometry3d> X_WS_true = dishload::CalcTurntablePoses(
@@ -484,7 +489,7 @@ int main(int argc, char** argv) {
             reg.method = dishload::RegistrationMethod::kGicp;
             X_WS_used = dishload::RegisterViews(views_S, X_WS_init, reg).X_WS;
           }
-          object = SegmentObject(views_S, X_WS_used, sensor_config.CalcNoiseStd(dist));
+          object = SegmentObject(views_S, X_WS_used, sensor_config.CalcNoiseStd(dist), no_table);
         } catch (const dishload::Error& e) {
           ++num_failures;
           std::printf("  %s v%d #%d: %s\n", sensors[si].c_str(), views, n, e.what());
