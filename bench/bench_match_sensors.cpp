@@ -154,7 +154,9 @@ using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
 PclCloud::Ptr ToPcl(const std::vector<Vector3d>& p) {
   PclCloud::Ptr c(new PclCloud);
   c->reserve(p.size());
-  for (const Vector3d& x : p) c->push_back(pcl::PointXYZ(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())));
+  for (const Vector3d& x : p) {
+    c->push_back(pcl::PointXYZ(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z())));
+  }
   return c;
 }
 
@@ -462,7 +464,8 @@ int main(int argc, char** argv) {
       scene[1].X_WM = X_WO;
       if (no_table) scene.erase(scene.begin());
       const Vector3d middle(xy.x(), xy.y(), 0.5 * (z_max - z_min));
-      const Vector3d eye = middle + dist * Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      const Vector3d eye =
+          middle + dist * Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
       const std::vector<Isometry3d> X_WS_true = dishload::CalcTurntablePoses(
           dishload::CalcLookAtPose(eye, middle), middle, {0.0, 45.0 * kDeg, 90.0 * kDeg});
       dishload::RangeSensorConfig sensor_config = noise_free ? preset.WithoutNoise() : preset;
@@ -475,7 +478,9 @@ int main(int argc, char** argv) {
         std::vector<Isometry3d> X_WS_used(X_WS_true.begin(), X_WS_true.begin() + views);
         std::vector<PointCloud> views_S(views);
         for (int k = 0; k < views; ++k) {
-          for (const Vector3d& p : scans[k].CalcValidCloud().points) views_S[k].points.push_back(X_WS_true[k].inverse() * p);
+          for (const Vector3d& p : scans[k].CalcValidCloud().points) {
+            views_S[k].points.push_back(X_WS_true[k].inverse() * p);
+          }
         }
         PointCloud object;
         try {
@@ -495,7 +500,8 @@ int main(int argc, char** argv) {
           std::printf("  %s v%d #%d: %s\n", sensors[si].c_str(), views, n, e.what());
           object = PointCloud();
         }
-        const std::string file = out_dir + "/scans/" + sensors[si] + "_v" + std::to_string(views) + "_" + std::to_string(n) + ".xyz";
+        const std::string file =
+            out_dir + "/scans/" + sensors[si] + "_v" + std::to_string(views) + "_" + std::to_string(n) + ".xyz";
         if (!object.empty()) dishload::SavePointCloud(file, object);
         const bool baseline = n < baseline_scans;
         Outcome ours, pcl;
@@ -547,7 +553,8 @@ int main(int argc, char** argv) {
                       sensors[si].c_str(), views, n, objects[item].name.c_str(), a, flip ? "down" : "up  ",
                       object.size(), ours.winner >= 0 ? objects[ours.winner].name.c_str() : "-", ours.e.rotation_deg,
                       ours.e.translation_mm, ours.e.scale_pct, ours.database_ms,
-                      pcl.ran ? (" | pcl -> " + (pcl.winner >= 0 ? objects[pcl.winner].name : std::string("-"))).c_str() : "");
+                      pcl.ran ? (" | pcl -> " + (pcl.winner >= 0 ? objects[pcl.winner].name : std::string("-"))).c_str()
+                              : "");
         }
         truth << sensors[si] << "," << views << "," << n << "," << fs::absolute(file).string() << "," << item << ","
               << objects[item].name << "," << a << "," << Row(Matrix3d(X_WO.linear())) << ","
@@ -572,7 +579,8 @@ int main(int argc, char** argv) {
     if (r.pcl.n > 0) {
       PrintRow(r.sensor, r.views, "ours(sub)", r.ours_sub);
       PrintRow(r.sensor, r.views, "pcl_icp", r.pcl);
-      const double ratio = dishload::bench::Quantile(r.pcl.obj_ms, 0.5) / dishload::bench::Quantile(r.ours_sub.obj_ms, 0.5);
+      const double ratio =
+          dishload::bench::Quantile(r.pcl.obj_ms, 0.5) / dishload::bench::Quantile(r.ours_sub.obj_ms, 0.5);
       std::printf("%-12s %5d pcl/ours object-match time %.1fx\n", r.sensor.c_str(), r.views, ratio);
       json.Add(r.sensor + "_v" + std::to_string(r.views) + "_pcl_over_ours_object_time", ratio);
     }
@@ -583,7 +591,9 @@ int main(int argc, char** argv) {
       AddJson(&json, key + "_pcl", r.pcl);
     }
   }
-  std::printf("scans and truths for bench/match_open3d.py in %s (scans.csv); %d scans failed before matching; total %.0f s\n", out_dir.c_str(), num_failures, t_total);
+  std::printf("scans and truths for bench/match_open3d.py in %s (scans.csv); %d scans failed before matching; "
+              "total %.0f s\n",
+              out_dir.c_str(), num_failures, t_total);
   json.Add("total_s", t_total);
   json.Add("failed_scans", num_failures);
   json.Print();
