@@ -144,6 +144,30 @@ LevelSetField::LevelSetField(const Eigen::Vector3d& origin, double voxel_size, c
   }
 }
 
+bool LevelSetField::IsAtLeastInBox(const Eigen::AlignedBox3d& box_M, double distance, int max_blocks) const {
+  if (!box_M.min().allFinite() || !box_M.max().allFinite() || box_M.isEmpty()) return false;
+  // Cells (and so blocks) are monotone in each coordinate, so every point of the box reads a block in this range.
+  Eigen::Vector3i lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = BlockCoordinate(a, box_M.min()[a]);
+    hi[a] = BlockCoordinate(a, box_M.max()[a]);
+  }
+  if (static_cast<std::int64_t>(hi.x() - lo.x() + 1) * (hi.y() - lo.y() + 1) * (hi.z() - lo.z() + 1) > max_blocks) {
+    return false;
+  }
+  const double threshold = distance + 1e-12;
+  for (int k = lo.z(); k <= hi.z(); ++k) {
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      const float* row = block_min_.data() + static_cast<std::size_t>(block_dims_.x()) *
+                                                 (j + static_cast<std::size_t>(block_dims_.y()) * k);
+      for (int i = lo.x(); i <= hi.x(); ++i) {
+        if (!(static_cast<double>(row[i]) >= threshold)) return false;
+      }
+    }
+  }
+  return true;
+}
+
 Eigen::Vector3i LevelSetField::CellOf(const Eigen::Vector3d& p_MQ) const {
   Eigen::Vector3i cell;
   for (int a = 0; a < 3; ++a) {
@@ -155,17 +179,6 @@ Eigen::Vector3i LevelSetField::CellOf(const Eigen::Vector3d& p_MQ) const {
   return cell;
 }
 
-bool LevelSetField::IsAtLeast(const Eigen::Vector3d& p_MQ, double distance) const {
-  if (!p_MQ.allFinite()) return false;
-  // Outside the box the value is the clamped point's value plus the distance to the box.
-  const Eigen::Vector3d p_MC = p_MQ.cwiseMax(origin_).cwiseMin(upper_);
-  const double outside = p_MC == p_MQ ? 0.0 : (p_MQ - p_MC).norm();
-  const Eigen::Vector3i block = CellOf(p_MC) / kLevelSetBlock;
-  const float m =
-      block_min_[block.x() + static_cast<std::size_t>(block_dims_.x()) * (block.y() + static_cast<std::size_t>(block_dims_.y()) * block.z())];
-  // The trilinear value is a convex combination of the cell's 8 samples, all in the block.
-  return static_cast<double>(m) + outside - 1e-12 >= distance;
-}
 
 bool LevelSetField::Contains(const Eigen::Vector3d& p_MQ) const {
   return (p_MQ.array() >= origin_.array()).all() && (p_MQ.array() <= upper_.array()).all();

@@ -59,7 +59,7 @@ PlacementValidator::PlacementValidator(std::shared_ptr<const StaticCloud> contai
   CheckConfig(config_);
   World probe(sim_);  // validates the sim config now rather than at the first call
   probe.SetEnvironment(cloud_, material_);
-  ComputeHorizontalBox(cloud_->cloud().points);
+  if (std::isfinite(config_.containment_margin)) ComputeHorizontalBox(cloud_->cloud().points);
 }
 
 // The horizontal frame of StartPose: e1 = up.unitOrthogonal(), e2 = up x e1.
@@ -81,7 +81,7 @@ PlacementValidator::PlacementValidator(std::shared_ptr<const MeshTree> container
   CheckConfig(config_);
   World probe(sim_);
   probe.SetEnvironment(mesh_, material_);
-  ComputeHorizontalBox(mesh_->mesh().vertices);
+  if (std::isfinite(config_.containment_margin)) ComputeHorizontalBox(mesh_->mesh().vertices);
 }
 
 Eigen::Isometry3d PlacementValidator::StartPose(const RigidShape& shape, const Eigen::Vector3d& p_WX,

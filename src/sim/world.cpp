@@ -116,6 +116,10 @@ void QueryLevelSet(const CloudTree& cloud, const RigidShape& shape, const Eigen:
     const Eigen::Vector3d d_M = box_W.axes.transpose() * d;
     const Eigen::Vector3d h_M = box_W.axes.transpose().cwiseAbs() * h;
     if ((d_M.cwiseAbs().array() > (h_M + half).array()).any()) continue;
+    // The node's points are all far from the body when every level-set block under the node's box is.
+    const Eigen::Vector3d node_c_M = R_MW * (c - X_WM.translation());
+    const Eigen::Vector3d node_h_M = R_MW.cwiseAbs() * h;
+    if (field.IsAtLeastInBox(Eigen::AlignedBox3d(node_c_M - node_h_M, node_c_M + node_h_M), margin)) continue;
     if (!node.is_leaf()) {
       if (top + 2 > 128) throw InvalidInput("QueryLevelSet: cloud tree deeper than 128 levels");
       stack[top++] = node.left;

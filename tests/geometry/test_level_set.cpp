@@ -820,9 +820,10 @@ TEST_CASE("level_set: IsAtLeast never rules out a point whose value is below the
       const double v = field.Value(p);
       const bool at_least = field.IsAtLeast(p, d);
       wrong += at_least && v < d;
-      // Every sample of the block that IsAtLeast reads is within block_diag of p (or of p's closest box
-      // point C, where the outside term adds |p - C| back), so these points must be ruled in.
-      if (std::min(band, p.norm() - 0.05 - block_diag) > d + 1e-9) {
+      // Every sample of the block that IsAtLeast reads is within block_diag of p's closest box point C
+      // (p itself inside the box), so these points must be culled.
+      const Eigen::Vector3d c = p.cwiseMax(field.bounds().min()).cwiseMin(field.bounds().max());
+      if (std::min(band, c.norm() - 0.05 - block_diag) > d + 1e-9) {
         ++far;
         culled_far += at_least;
       }
@@ -836,4 +837,56 @@ TEST_CASE("level_set: IsAtLeast never rules out a point whose value is below the
       [](const Eigen::Vector3d& p) { return p.norm() - 0.05; },
       Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-0.05), Eigen::Vector3d::Constant(0.05)), LevelSetConfig{});
   CHECK_FALSE(field.IsAtLeast(Eigen::Vector3d(std::nan(""), 0.0, 0.0), -1.0));
+}
+
+TEST_CASE("level_set: IsAtLeastInBox holds at every point of the box it rules out", "[geometry][level_set]") {
+  // Brute force: random boxes in and around a narrow-band sphere field; where IsAtLeastInBox(box, d) is
+  // true, the full interpolation at the box's corners and at random points inside is >= d; and it is true
+  // for every small box whose closest point to the sphere is farther than d + a block diagonal.
+  dishload::Pcg32 rng(dishload::test::TestSeed());
+  const int n = dishload::test::TestCount(20000);
+  LevelSetConfig config;
+  config.voxel_size = 0.003;
+  config.padding = 0.01;
+  config.narrow_band = 0.004;
+  const dishload::LevelSetField field = dishload::BuildLevelSet(
+      [](const Eigen::Vector3d& p) { return p.norm() - 0.05; },
+      Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-0.05), Eigen::Vector3d::Constant(0.05)), config);
+  const double block_diag = std::sqrt(3.0) * dishload::kLevelSetBlock * field.voxel_size();
+  int wrong = 0, far = 0, culled_far = 0, culled = 0;
+  for (int q = 0; q < n; ++q) {
+    const Eigen::Vector3d centre(rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08), rng.Uniform(-0.08, 0.08));
+    const Eigen::Vector3d half(rng.Uniform(0.0, 0.008), rng.Uniform(0.0, 0.008), rng.Uniform(0.0, 0.008));
+    const Eigen::AlignedBox3d box(centre - half, centre + half);
+    const double d = rng.Uniform(-0.005, 0.005);
+    const bool at_least = field.IsAtLeastInBox(box, d);
+    culled += at_least;
+    if (at_least) {
+      for (int c = 0; c < 8; ++c) wrong += field.Value(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c))) < d;
+      for (int s = 0; s < 8; ++s) {
+        const Eigen::Vector3d p = centre + half.cwiseProduct(Eigen::Vector3d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0),
+                                                                             rng.Uniform(-1.0, 1.0)));
+        wrong += field.Value(p) < d;
+      }
+    }
+    // The box clamped to the grid box: every sample read is within block_diag of it.
+    const Eigen::AlignedBox3d clamped(box.min().cwiseMax(field.bounds().min()).cwiseMin(field.bounds().max()),
+                                      box.max().cwiseMax(field.bounds().min()).cwiseMin(field.bounds().max()));
+    const double box_to_sphere = clamped.exteriorDistance(Eigen::Vector3d::Zero());  // 0 if it holds the centre
+    // Small boxes whose every point is farther than d + block_diag outside the sphere (or beyond the band).
+    if (std::min(0.004, box_to_sphere - 0.05 - block_diag) > d + 1e-9) {
+      // Few enough blocks for the default max_blocks (a 16 mm box spans at most 3 blocks of 12 mm per axis).
+      ++far;
+      culled_far += at_least;
+    }
+  }
+  INFO(far << " far boxes, " << culled_far << " culled; " << culled << " culled in all of " << n);
+  CHECK(wrong == 0);
+  REQUIRE(far > n / 10);
+  CHECK(culled_far == far);
+  // Non-finite or empty boxes say nothing.
+  CHECK_FALSE(field.IsAtLeastInBox(Eigen::AlignedBox3d(), -1.0));
+  CHECK_FALSE(field.IsAtLeastInBox(Eigen::AlignedBox3d(Eigen::Vector3d::Constant(std::nan("")), Eigen::Vector3d::Zero()), -1.0));
+  // A box over many blocks is not looked at.
+  CHECK_FALSE(field.IsAtLeastInBox(field.bounds(), -1.0, 8));
 }

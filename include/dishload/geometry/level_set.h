@@ -111,6 +111,11 @@ class LevelSetField {
   void ValuesAndGradients(const Eigen::Ref<const Eigen::Matrix3Xd>& p_MQ, Eigen::VectorXd* values,
                           Eigen::Matrix3Xd* gradients_M) const;
 
+  /// The same test for a whole box in M: true only if Value >= distance (up to 1e-12 m) at every point of
+  /// `box_M`; false says nothing (and is returned without looking when the box spans more than
+  /// `max_blocks` blocks). For culling groups of query points, such as the nodes of a cloud tree.
+  bool IsAtLeastInBox(const Eigen::AlignedBox3d& box_M, double distance, int max_blocks = 64) const;
+
   /// Whether p_MQ is inside or on the grid box (where the field is a pure interpolant).
   bool Contains(const Eigen::Vector3d& p_MQ) const;
 
@@ -119,7 +124,13 @@ class LevelSetField {
   /// kLevelSetBlock^3 cells, a few hundred kB where the field is megabytes) instead of the eight corner
   /// samples, so that a caller can skip the many query points far from the surface (a container's points
   /// inside the bounding box of a cup, say) before the full interpolation. False for a non-finite point.
-  bool IsAtLeast(const Eigen::Vector3d& p_MQ, double distance) const;
+  bool IsAtLeast(const Eigen::Vector3d& p_MQ, double distance) const {
+    // Outside the box, Value is the clamped point's value plus its distance to the box, so the clamped
+    // point's block minimum still bounds it from below. The trilinear value is a convex combination of
+    // its cell's 8 samples, all in the block.
+    const std::int64_t b = BlockIndex(p_MQ);
+    return b >= 0 && static_cast<double>(block_min_[static_cast<std::size_t>(b)]) - 1e-12 >= distance;
+  }
   /// @}
 
   // ---------------------------------------------------------------------------------------------------
@@ -168,6 +179,21 @@ class LevelSetField {
 
   // Cell indices of the cell InterpolateInside reads for a point inside (or on) the grid box.
   Eigen::Vector3i CellOf(const Eigen::Vector3d& p_MQ) const;
+  // Block coordinate along axis a of the cell that InterpolateInside reads for coordinate x, clamped to the box.
+  int BlockCoordinate(int a, double x) const {
+    const double f = (x - origin_[a]) * inv_voxel_size_;
+    const int cell = f > 0.0 ? (f < dims_[a] - 2 ? static_cast<int>(f) : dims_[a] - 2) : 0;
+    return cell / kLevelSetBlock;
+  }
+  // Index into block_min_ of the block holding the cell that InterpolateInside reads for p_MQ clamped to
+  // the grid box; -1 for a non-finite point.
+  std::int64_t BlockIndex(const Eigen::Vector3d& p_MQ) const {
+    if (p_MQ.hasNaN()) return -1;
+    // Truncation is the floor for f >= 0; the clamp matches CellOf for points outside the box.
+    return BlockCoordinate(0, p_MQ.x()) +
+           static_cast<std::int64_t>(block_dims_.x()) *
+               (BlockCoordinate(1, p_MQ.y()) + static_cast<std::int64_t>(block_dims_.y()) * BlockCoordinate(2, p_MQ.z()));
+  }
 
   Eigen::Vector3d origin_{Eigen::Vector3d::Zero()};
   Eigen::Vector3d upper_{Eigen::Vector3d::Zero()};
