@@ -112,11 +112,33 @@ def slot_points(wires):
     return out
 
 
+def wire_top_point(a, b, r, rng):
+    """A random point of a wire's upper surface, as a scanned cloud would give one: on a steep wire (a tine
+    or a peg) a point of the upper end's cap disc; otherwise a point of the cylinder's surface within 60
+    degrees of its top line at a random position along it. Not the top line itself: a bowl or a plate
+    released exactly centred over a wire sits in an unstable equilibrium that only perfect symmetry
+    keeps (it held in MuJoCo, fell in ours and in PyBullet)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    u = (b - a) / np.linalg.norm(b - a)
+    if abs(u[2]) > 0.9:
+        top = a if a[2] > b[2] else b
+        e1 = np.cross(u, [1.0, 0.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(u, e1)
+        rho, phi = r * np.sqrt(rng.uniform(0.0, 1.0)), rng.uniform(0.0, 2.0 * np.pi)
+        return tuple(top + rho * (np.cos(phi) * e1 + np.sin(phi) * e2))
+    up = np.array([0.0, 0.0, 1.0]) - u[2] * u
+    up /= np.linalg.norm(up)
+    side = np.cross(u, up)
+    q = a + rng.uniform(0.0, 1.0) * (b - a)
+    phi = rng.uniform(-np.pi / 3.0, np.pi / 3.0)
+    return tuple(q + r * (np.cos(phi) * up + np.sin(phi) * side))
+
+
 def make_candidates(jobs, seed, assets):
     """Per (object, rack): count candidates, in turn of four: two near a slot point (jittered by up to 5 mm),
     one uniform over the rack footprint inset by 2 cm on the floor, one on top of a random wire of the rack
-    (a random point of its axis raised by its radius: drops onto tine and peg tips, rims and walls, as a
-    point of the scanned cloud would give). Yaw: 0, 45, 90, 135 degrees in turn within each kind."""
+    (a random point of its upper surface, wire_top_point: drops onto tine and peg tips, rims and walls). Yaw: 0, 45, 90, 135 degrees in turn within each kind."""
     rng = np.random.default_rng(seed)
     rows = []
     for obj, rack, count in jobs:
@@ -138,8 +160,7 @@ def make_candidates(jobs, seed, assets):
                 kind, yaw = "uniform", 45 * ((i // 4) % 4)
             else:
                 a, b, r, *_ = wires[rng.integers(len(wires))]
-                q = a + rng.uniform(0.0, 1.0) * (b - a)
-                p = (q[0], q[1], q[2] + r)
+                p = wire_top_point(a, b, r, rng)
                 kind, yaw = "wire", 45 * ((i // 4) % 4)
             rows.append((f"{obj}-{i}", obj, rack, float(p[0]), float(p[1]), float(p[2]), yaw, seed, kind))
     return rows
@@ -175,10 +196,11 @@ def load_obj_pieces(path):
     return out
 
 
-def vhacd(pybullet, mesh, cache_dir, resolution):
+def vhacd(pybullet, mesh, cache_dir, resolution, concavity=0.0025):
     """The object's V-HACD decomposition (pybullet.vhacd), cached by mesh name and resolution. Returns the
     pieces and the decomposition time in s (as measured when it was computed)."""
-    base = os.path.join(cache_dir, f"{os.path.splitext(os.path.basename(mesh))[0]}_vhacd_r{resolution}")
+    suffix = "" if concavity == 0.0025 else f"_c{concavity:g}"  # V-HACD's default concavity keeps the old names
+    base = os.path.join(cache_dir, f"{os.path.splitext(os.path.basename(mesh))[0]}_vhacd_r{resolution}{suffix}")
     if not (os.path.exists(base + ".obj") and os.path.exists(base + ".json")):
         t0, c0 = time.perf_counter(), time.process_time()
         # V-HACD prints its progress on stdout: send it to the log.
@@ -187,14 +209,14 @@ def vhacd(pybullet, mesh, cache_dir, resolution):
         with open(base + ".progress.log", "w") as log:
             os.dup2(log.fileno(), 1)
             try:
-                pybullet.vhacd(mesh, base + ".tmp.obj", base + ".log", resolution=resolution)
+                pybullet.vhacd(mesh, base + ".tmp.obj", base + ".log", resolution=resolution, concavity=concavity)
             finally:
                 os.dup2(saved, 1)
                 os.close(saved)
         seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
         os.replace(base + ".tmp.obj", base + ".obj")
         with open(base + ".json", "w") as f:
-            json.dump({"mesh": mesh, "resolution": resolution, "seconds": seconds, "cpu_seconds": cpu}, f)
+            json.dump({"mesh": mesh, "resolution": resolution, "concavity": concavity, "seconds": seconds, "cpu_seconds": cpu}, f)
     with open(base + ".json") as f:
         seconds = json.load(f)["seconds"]
     pieces = load_obj_pieces(base + ".obj")
@@ -452,6 +474,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--vhacd-resolution", type=int, default=50000,
                     help="V-HACD voxel resolution (pybullet.vhacd default: 100000; halved to keep the plate within minutes)")
+    ap.add_argument("--vhacd-concavity", type=float, default=0.0025,
+                    help="V-HACD's maximum concavity (its default 0.0025; smaller follows thin walls with more hulls)")
     ap.add_argument("--objects", default="dinner_plate:dw1/lower:384,cereal_bowl:dw2/upper:768,mug:dw2/upper:192",
                     help="comma-separated object:dishwasher/rack[:count]")
     ap.add_argument("--engines", default="mujoco,pybullet")
@@ -500,7 +524,7 @@ def main():
         dw, rname = rack.split("/")
         wires = load_wires(f"{args.assets}/dishwashers/{dw}/{rname}_wires.csv")
         print(f"{obj_name}: V-HACD (resolution {args.vhacd_resolution}, cached in {args.work}) ...", flush=True)
-        pieces, t_vhacd = vhacd(pybullet, obj["mesh"], args.work, args.vhacd_resolution)
+        pieces, t_vhacd = vhacd(pybullet, obj["mesh"], args.work, args.vhacd_resolution, args.vhacd_concavity)
         runners = {}
         if "mujoco" in engines:
             runners["mujoco"] = MujocoRunner(mujoco, cfg, wires, pieces, obj)
