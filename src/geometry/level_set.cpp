@@ -118,20 +118,78 @@ LevelSetField::LevelSetField(const Eigen::Vector3d& origin, double voxel_size, c
   }
   inv_voxel_size_ = 1.0 / voxel_size_;
   upper_ = origin_ + voxel_size_ * (dims_.array() - 1).cast<double>().matrix();
+  // Block b covers cells [b B, b B + B - 1] and so nodes [b B, b B + B] along each axis.
+  const int B = kLevelSetBlock;
+  const Eigen::Vector3i cells = dims_.array() - 1;
+  block_dims_ = (cells.array() + B - 1) / B;
+  block_min_.assign(static_cast<std::size_t>(block_dims_.prod()), std::numeric_limits<float>::infinity());
+  for (int k = 0; k < dims_.z(); ++k) {
+    for (int j = 0; j < dims_.y(); ++j) {
+      for (int i = 0; i < dims_.x(); ++i) {
+        const float v = values_[Index(i, j, k)];
+        // A node on a block boundary belongs to the blocks on both sides.
+        const int i0 = std::max(0, (i - 1) / B), i1 = std::min(block_dims_.x() - 1, i / B);
+        const int j0 = std::max(0, (j - 1) / B), j1 = std::min(block_dims_.y() - 1, j / B);
+        const int k0 = std::max(0, (k - 1) / B), k1 = std::min(block_dims_.z() - 1, k / B);
+        for (int bk = k0; bk <= k1; ++bk) {
+          for (int bj = j0; bj <= j1; ++bj) {
+            for (int bi = i0; bi <= i1; ++bi) {
+              float& m = block_min_[bi + static_cast<std::size_t>(block_dims_.x()) * (bj + static_cast<std::size_t>(block_dims_.y()) * bk)];
+              m = std::min(m, v);
+            }
+          }
+        }
+      }
+    }
+  }
 }
+
+bool LevelSetField::IsAtLeastInBox(const Eigen::AlignedBox3d& box_M, double distance, int max_blocks) const {
+  if (!box_M.min().allFinite() || !box_M.max().allFinite() || box_M.isEmpty()) return false;
+  // Cells (and so blocks) are monotone in each coordinate, so every point of the box reads a block in this range.
+  Eigen::Vector3i lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = BlockCoordinate(a, box_M.min()[a]);
+    hi[a] = BlockCoordinate(a, box_M.max()[a]);
+  }
+  if (static_cast<std::int64_t>(hi.x() - lo.x() + 1) * (hi.y() - lo.y() + 1) * (hi.z() - lo.z() + 1) > max_blocks) {
+    return false;
+  }
+  const double threshold = distance + 1e-12;
+  for (int k = lo.z(); k <= hi.z(); ++k) {
+    for (int j = lo.y(); j <= hi.y(); ++j) {
+      const float* row = block_min_.data() + static_cast<std::size_t>(block_dims_.x()) *
+                                                 (j + static_cast<std::size_t>(block_dims_.y()) * k);
+      for (int i = lo.x(); i <= hi.x(); ++i) {
+        if (!(static_cast<double>(row[i]) >= threshold)) return false;
+      }
+    }
+  }
+  return true;
+}
+
+Eigen::Vector3i LevelSetField::CellOf(const Eigen::Vector3d& p_MQ) const {
+  Eigen::Vector3i cell;
+  for (int a = 0; a < 3; ++a) {
+    const double f = (p_MQ[a] - origin_[a]) * inv_voxel_size_;
+    // f >= 0 inside the box, so truncation is the floor (no libm call on the hot path).
+    const int i = f > 0.0 ? static_cast<int>(f) : 0;
+    cell[a] = std::min(i, dims_[a] - 2);
+  }
+  return cell;
+}
+
 
 bool LevelSetField::Contains(const Eigen::Vector3d& p_MQ) const {
   return (p_MQ.array() >= origin_.array()).all() && (p_MQ.array() <= upper_.array()).all();
 }
 
 double LevelSetField::InterpolateInside(const Eigen::Vector3d& p_MQ, Eigen::Vector3d* grad_M) const {
-  int cell[3];
+  const Eigen::Vector3i cell = CellOf(p_MQ);
   double t[3];
   for (int a = 0; a < 3; ++a) {
     const double f = (p_MQ[a] - origin_[a]) * inv_voxel_size_;
-    const int i = std::min(std::max(static_cast<int>(std::floor(f)), 0), dims_[a] - 2);
-    cell[a] = i;
-    t[a] = std::min(std::max(f - i, 0.0), 1.0);
+    t[a] = std::min(std::max(f - cell[a], 0.0), 1.0);
   }
   const std::int64_t sx = 1, sy = dims_.x(), sz = static_cast<std::int64_t>(dims_.x()) * dims_.y();
   const float* c = values_.data() + Index(cell[0], cell[1], cell[2]);
