@@ -46,20 +46,34 @@ constexpr double kMaxQueryRange = 1e100;
 
 // The hierarchy laid out for the distance queries: the binary tree collapsed into a 4-ary one whose
 // nodes hold the boxes of their (up to) four children in single precision, structure of arrays, so that
-// one visit computes four lower bounds in 4-wide SIMD (SSE / NEON through Eigen's Array4f) from 272
+// one visit computes four lower bounds in 4-wide SIMD (SSE / NEON through Eigen's Array4f) from 224
 // contiguous bytes, and a descent makes half as many dependent memory accesses as in the binary tree.
-// Coordinates are relative to the mesh's centre `origin` (double). Single precision is made
-// conservative, never optimistic: each child's half extents are refitted in double around its triangles
-// with the float-rounded centre and axes and rounded up, and the query inflates them by a slack that
-// bounds the float evaluation error (see QuadBounds). Triangles stay in double; results are exact.
-struct QuadNode {
+// Only the first two box axes are stored; the third is their float cross product (ThirdAxis), computed
+// at each visit: 224 instead of 272 bytes, and with 32-byte alignment a node is exactly 4 cache lines
+// instead of 5. Coordinates are relative to the mesh's centre `origin` (double). Single precision is
+// made conservative, never optimistic: each child's half extents are refitted in double around its
+// triangles with the float-rounded centre and axes (the third as ThirdAxis computes it) and rounded up,
+// and the query inflates them by a slack that bounds the float evaluation error (see QuadBounds).
+// Triangles stay in double; results are exact.
+struct alignas(32) QuadNode {
   Eigen::Array4f c[3];  // box centres relative to origin, component k of child j at c[k](j)
-  Eigen::Array4f r[9];  // R_BM (rows = box axes) row-major: r[3 i + k](j) = R_BM(i, k) of child j
+  Eigen::Array4f r[6];  // rows 0 and 1 of R_BM (box axes 0 and 1): r[3 i + k](j) = R_BM(i, k) of child j
   Eigen::Array4f h[3];  // half extents, rounded up; -inf in unused slots
   int child[4]{0, 0, 0, 0};  // internal child: its node; leaf child: its first ordered triangle
   int count[4]{0, 0, 0, 0};  // leaf child: number of triangles (> 0); internal child: 0; unused slot: -1
 };
-static_assert(sizeof(QuadNode) == 272, "QuadNode layout");
+static_assert(sizeof(QuadNode) == 224, "QuadNode layout");
+
+// Row 2 of R_BM as the float cross product of rows 0 and 1, the same expression in the build (scalar)
+// and the queries (4-wide). Compilers that contract it into fused multiply-adds may round the two uses
+// differently by an ulp; the query slack covers that (MeshTree::Impl::MakeQuadQuery).
+template <typename T>
+inline void ThirdAxis(const T& x0, const T& y0, const T& z0, const T& x1, const T& y1, const T& z1, T* x2, T* y2,
+                      T* z2) {
+  *x2 = y0 * z1 - z0 * y1;
+  *y2 = z0 * x1 - x0 * z1;
+  *z2 = x0 * y1 - y0 * x1;
+}
 
 // An item of work: a leaf (count > 0, child = first triangle) or an internal node (count == 0, child =
 // its node), with the float lower bound it was queued with (squared distance). Trivial, so that the
@@ -86,7 +100,9 @@ inline Eigen::Array4f QuadBounds(const QuadNode& n, const QuadQuery& q, Eigen::A
   const Eigen::Array4f dx = q.x - n.c[0], dy = q.y - n.c[1], dz = q.z - n.c[2];
   const Eigen::Array4f bx = n.r[0] * dx + n.r[1] * dy + n.r[2] * dz;
   const Eigen::Array4f by = n.r[3] * dx + n.r[4] * dy + n.r[5] * dz;
-  const Eigen::Array4f bz = n.r[6] * dx + n.r[7] * dy + n.r[8] * dz;
+  Eigen::Array4f r6, r7, r8;
+  ThirdAxis(n.r[0], n.r[1], n.r[2], n.r[3], n.r[4], n.r[5], &r6, &r7, &r8);
+  const Eigen::Array4f bz = r6 * dx + r7 * dy + r8 * dz;
   const Eigen::Array4f ex = (bx.abs() - (n.h[0] + q.slack)).max(0.0f);
   const Eigen::Array4f ey = (by.abs() - (n.h[1] + q.slack)).max(0.0f);
   const Eigen::Array4f ez = (bz.abs() - (n.h[2] + q.slack)).max(0.0f);
@@ -334,13 +350,14 @@ struct MeshTree::Impl {
   // --- queries ----------------------------------------------------------------------------------------
   // The query point in the quad nodes' frame, with the slack that makes their float bounds conservative:
   // the rounding of p to float, of p - c and of the 3-term dot products R (p - c), and of |.| - h, is at
-  // most ~8 u (|p|_1 + |c|_1 + |h|_1) with u = 2^-24; we take 16 u, which also dwarfs the double
-  // rounding (~1e-16 of the coordinates) in refitting the half extents.
+  // most ~8 u (|p|_1 + |c|_1 + |h|_1) with u = 2^-24; a third axis that the query's ThirdAxis rounds
+  // differently from the build's (fused multiply-adds) moves a box face by at most ~11 u |h|_1; we take
+  // 32 u, which also dwarfs the double rounding (~1e-16 of the coordinates) in refitting the half extents.
   QuadQuery MakeQuadQuery(const Eigen::Vector3d& p_MQ) const {
     const Eigen::Vector3d p = p_MQ - origin;
     constexpr double u = 1.0 / 16777216.0;  // 2^-24
     return QuadQuery{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()),
-                     static_cast<float>(16.0 * u * (p.lpNorm<1>() + quad_extent))};
+                     static_cast<float>(32.0 * u * (p.lpNorm<1>() + quad_extent))};
   }
   // Returns the leaf slot of the closest triangle, or -1 if none is within sqrt(*best_d2).
   int Closest(const Eigen::Vector3d& p, double* best_d2, TriPoint* best) const;
@@ -517,8 +534,8 @@ int MeshTree::Impl::BuildQuad(int binary_node) {
     for (int k = 0; k < 3; ++k) {
       q.c[k](j) = 0.0f;
       q.h[k](j) = -std::numeric_limits<float>::infinity();
-      for (int l = 0; l < 3; ++l) q.r[3 * k + l](j) = 0.0f;
     }
+    for (int l = 0; l < 6; ++l) q.r[l](j) = 0.0f;
     q.child[j] = 0;
     q.count[j] = -1;  // unused slot
   }
@@ -531,8 +548,14 @@ int MeshTree::Impl::BuildQuad(int binary_node) {
     Eigen::Vector3d c_f;
     for (int a = 0; a < 3; ++a) {
       c_f[a] = static_cast<float>(box.center[a] - origin[a]);
-      for (int l = 0; l < 3; ++l) R_f(a, l) = static_cast<float>(box.axes(l, a));
+      if (a < 2)
+        for (int l = 0; l < 3; ++l) R_f(a, l) = static_cast<float>(box.axes(l, a));
     }
+    float r2[3];  // the third row exactly as the queries compute it
+    ThirdAxis(static_cast<float>(R_f(0, 0)), static_cast<float>(R_f(0, 1)), static_cast<float>(R_f(0, 2)),
+              static_cast<float>(R_f(1, 0)), static_cast<float>(R_f(1, 1)), static_cast<float>(R_f(1, 2)), &r2[0],
+              &r2[1], &r2[2]);
+    for (int l = 0; l < 3; ++l) R_f(2, l) = r2[l];
     Eigen::Vector3d h = Eigen::Vector3d::Zero();
     for (int sl = node_begin[k]; sl < node_end[k]; ++sl) {
       for (int corner = 0; corner < 3; ++corner) {
@@ -548,7 +571,8 @@ int MeshTree::Impl::BuildQuad(int binary_node) {
       hf = std::nextafter(hf, std::numeric_limits<float>::infinity());  // covers the double refit's rounding
       q.c[a](j) = static_cast<float>(c_f[a]);
       q.h[a](j) = hf;
-      for (int l = 0; l < 3; ++l) q.r[3 * a + l](j) = static_cast<float>(R_f(a, l));
+      if (a < 2)
+        for (int l = 0; l < 3; ++l) q.r[3 * a + l](j) = static_cast<float>(R_f(a, l));
       extent += std::abs(c_f[a]) + hf;
     }
     quad_extent = std::max(quad_extent, extent);
