@@ -451,46 +451,87 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
   std::sort(order, order + 3, [&](int i, int j) { return box.half_extents[i] > box.half_extents[j]; });
   int mid = -1;
   if (depth < kMedianDepth) {
-    // Candidate splits at the (area-weighted) mean of the centroids along each box axis; the one with
-    // the smallest surface-area cost (children's boxes in this box's frame, times their triangle
-    // counts) wins, the longest axis on ties. A candidate that leaves a side empty is out.
+    // Candidate splits along each box axis: at the (area-weighted) mean of the centroids, and at the
+    // kBins - 1 inner boundaries of kBins equal bins of the centroids' range (binned surface-area
+    // heuristic); the one with the smallest surface-area cost (children's boxes in this box's frame,
+    // times their triangle counts) wins, the longest axis and then the mean on ties. A candidate that
+    // leaves a side empty is out.
+    constexpr int kBins = 12;
+    struct Bounds {
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = Eigen::Vector3d::Constant(-kInf);
+      int count = 0;
+      void Add(const Bounds& o) {
+        lo = lo.cwiseMin(o.lo), hi = hi.cwiseMax(o.hi), count += o.count;
+      }
+      double Cost() const {
+        if (count == 0) return 0.0;
+        const Eigen::Vector3d e = hi - lo;
+        return count * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
+      }
+    };
+    // Per triangle: its bounds and centroid in this box's frame.
+    std::vector<Bounds> tri_B(n);
+    std::vector<Eigen::Vector3d> cen_B(n);
+    for (int i = 0; i < n; ++i) {
+      const int f = work[begin + i];
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d p_B = box.axes.transpose() * mesh.corner(f, k);
+        tri_B[i].lo = tri_B[i].lo.cwiseMin(p_B);
+        tri_B[i].hi = tri_B[i].hi.cwiseMax(p_B);
+      }
+      tri_B[i].count = 1;
+      cen_B[i] = box.axes.transpose() * centroids[f];
+    }
     double best_cost = kInf;
-    int best_axis = -1;
-    double best_split = 0.0;
+    int best_axis = -1, best_bin = -1;  // best_bin < 0: the mean split
+    double best_split = 0.0, best_t0 = 0.0, best_scale = 0.0;
+    auto bin_of = [](double t, double t0, double scale) {
+      return std::clamp(static_cast<int>((t - t0) * scale), 0, kBins - 1);
+    };
     for (int axis : order) {
-      const Eigen::Vector3d u = box.axes.col(axis);
-      double num = 0.0, den = 0.0;
-      for (int i = begin; i < end; ++i) {
-        num += areas[work[i]] * u.dot(centroids[work[i]]);
-        den += areas[work[i]];
+      double num = 0.0, den = 0.0, t_lo = kInf, t_hi = -kInf;
+      for (int i = 0; i < n; ++i) {
+        const double t = cen_B[i][axis];
+        num += areas[work[begin + i]] * t;
+        den += areas[work[begin + i]];
+        t_lo = std::min(t_lo, t), t_hi = std::max(t_hi, t);
       }
       const double split = num / den;
-      Eigen::Vector3d lo[2], hi[2];
-      int cnt[2] = {0, 0};
-      for (int side = 0; side < 2; ++side) lo[side].setConstant(kInf), hi[side].setConstant(-kInf);
-      for (int i = begin; i < end; ++i) {
-        const int f = work[i];
-        const int side = u.dot(centroids[f]) < split ? 0 : 1;
-        ++cnt[side];
-        for (int k = 0; k < 3; ++k) {
-          const Eigen::Vector3d p_B = box.axes.transpose() * mesh.corner(f, k);
-          lo[side] = lo[side].cwiseMin(p_B);
-          hi[side] = hi[side].cwiseMax(p_B);
-        }
+      Bounds side[2];
+      Bounds bins[kBins];
+      const double scale = t_hi > t_lo ? kBins / (t_hi - t_lo) : 0.0;
+      for (int i = 0; i < n; ++i) {
+        const double t = cen_B[i][axis];
+        side[t < split ? 0 : 1].Add(tri_B[i]);
+        bins[bin_of(t, t_lo, scale)].Add(tri_B[i]);
       }
-      if (cnt[0] == 0 || cnt[1] == 0) continue;
-      double cost = 0.0;
-      for (int side = 0; side < 2; ++side) {
-        const Eigen::Vector3d e = hi[side] - lo[side];
-        cost += cnt[side] * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
+      if (side[0].count > 0 && side[1].count > 0) {
+        const double cost = side[0].Cost() + side[1].Cost();
+        if (cost < best_cost) best_cost = cost, best_axis = axis, best_bin = -1, best_split = split;
       }
-      if (cost < best_cost) best_cost = cost, best_axis = axis, best_split = split;
+      Bounds right[kBins + 1];
+      for (int i = kBins - 1; i >= 0; --i) right[i] = right[i + 1], right[i].Add(bins[i]);
+      Bounds left;
+      for (int i = 1; i < kBins; ++i) {
+        left.Add(bins[i - 1]);
+        if (left.count == 0 || right[i].count == 0) continue;
+        const double cost = left.Cost() + right[i].Cost();
+        if (cost < best_cost)
+          best_cost = cost, best_axis = axis, best_bin = i, best_t0 = t_lo, best_scale = scale;
+      }
     }
     if (best_axis >= 0) {
-      const Eigen::Vector3d u = box.axes.col(best_axis);
-      const auto it = std::partition(work.begin() + begin, work.begin() + end,
-                                     [&](int f) { return u.dot(centroids[f]) < best_split; });
-      mid = static_cast<int>(it - work.begin());
+      // Partition by the same predicate as the cost (the centroid in the box frame, computed alike).
+      std::vector<char> goes_left(n);
+      for (int i = 0; i < n; ++i) {
+        const double t = cen_B[i][best_axis];
+        goes_left[i] = best_bin < 0 ? t < best_split : bin_of(t, best_t0, best_scale) < best_bin;
+      }
+      std::vector<int> l, r;
+      for (int i = 0; i < n; ++i) (goes_left[i] ? l : r).push_back(work[begin + i]);
+      std::copy(l.begin(), l.end(), work.begin() + begin);
+      std::copy(r.begin(), r.end(), work.begin() + begin + static_cast<int>(l.size()));
+      mid = begin + static_cast<int>(l.size());
     }
   }
   if (mid < 0) {
