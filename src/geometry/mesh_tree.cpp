@@ -341,6 +341,23 @@ struct MeshTree::Impl {
   std::vector<double> areas;               // per original triangle
   std::vector<int> work;                   // the triangle permutation being partitioned
 
+  // Split scratch: one triangle's bounds in a node's box frame, or a set's with its triangle count.
+  struct SplitBounds {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = Eigen::Vector3d::Constant(-kInf);
+    int count = 0;
+    void Add(const SplitBounds& o) {
+      lo = lo.cwiseMin(o.lo), hi = hi.cwiseMax(o.hi), count += o.count;
+    }
+    double Cost() const {  // surface-area cost: triangles times half the surface of the box
+      if (count == 0) return 0.0;
+      const Eigen::Vector3d e = hi - lo;
+      return count * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
+    }
+  };
+  std::vector<SplitBounds> split_tri;
+  std::vector<Eigen::Vector3d> split_centroid;
+  std::vector<int> split_right;
+
   std::vector<int> node_begin;  // per binary node: first ordered slot below it (leaves and internal)
   std::vector<int> node_end;
   int BuildNode(int begin, int end, int depth);
@@ -456,22 +473,13 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
     // heuristic); the one with the smallest surface-area cost (children's boxes in this box's frame,
     // times their triangle counts) wins, the longest axis and then the mean on ties. A candidate that
     // leaves a side empty is out.
-    constexpr int kBins = 12;
-    struct Bounds {
-      Eigen::Vector3d lo = Eigen::Vector3d::Constant(kInf), hi = Eigen::Vector3d::Constant(-kInf);
-      int count = 0;
-      void Add(const Bounds& o) {
-        lo = lo.cwiseMin(o.lo), hi = hi.cwiseMax(o.hi), count += o.count;
-      }
-      double Cost() const {
-        if (count == 0) return 0.0;
-        const Eigen::Vector3d e = hi - lo;
-        return count * (e.x() * e.y() + e.y() * e.z() + e.z() * e.x());
-      }
-    };
-    // Per triangle: its bounds and centroid in this box's frame.
-    std::vector<Bounds> tri_B(n);
-    std::vector<Eigen::Vector3d> cen_B(n);
+    constexpr int kBins = 20;
+    // Per triangle: its bounds and centroid in this box's frame (scratch shared by all nodes: the
+    // children are built after this node is done with it).
+    std::vector<SplitBounds>& tri_B = split_tri;
+    std::vector<Eigen::Vector3d>& cen_B = split_centroid;
+    tri_B.assign(n, SplitBounds{});
+    cen_B.resize(n);
     for (int i = 0; i < n; ++i) {
       const int f = work[begin + i];
       for (int k = 0; k < 3; ++k) {
@@ -497,8 +505,8 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
         t_lo = std::min(t_lo, t), t_hi = std::max(t_hi, t);
       }
       const double split = num / den;
-      Bounds side[2];
-      Bounds bins[kBins];
+      SplitBounds side[2];
+      SplitBounds bins[kBins];
       const double scale = t_hi > t_lo ? kBins / (t_hi - t_lo) : 0.0;
       for (int i = 0; i < n; ++i) {
         const double t = cen_B[i][axis];
@@ -509,9 +517,9 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
         const double cost = side[0].Cost() + side[1].Cost();
         if (cost < best_cost) best_cost = cost, best_axis = axis, best_bin = -1, best_split = split;
       }
-      Bounds right[kBins + 1];
+      SplitBounds right[kBins + 1];
       for (int i = kBins - 1; i >= 0; --i) right[i] = right[i + 1], right[i].Add(bins[i]);
-      Bounds left;
+      SplitBounds left;
       for (int i = 1; i < kBins; ++i) {
         left.Add(bins[i - 1]);
         if (left.count == 0 || right[i].count == 0) continue;
@@ -522,16 +530,17 @@ int MeshTree::Impl::BuildNode(int begin, int end, int depth) {
     }
     if (best_axis >= 0) {
       // Partition by the same predicate as the cost (the centroid in the box frame, computed alike).
-      std::vector<char> goes_left(n);
+      std::vector<int>& right_side = split_right;
+      right_side.clear();
+      int nl = 0;
       for (int i = 0; i < n; ++i) {
         const double t = cen_B[i][best_axis];
-        goes_left[i] = best_bin < 0 ? t < best_split : bin_of(t, best_t0, best_scale) < best_bin;
+        const bool left = best_bin < 0 ? t < best_split : bin_of(t, best_t0, best_scale) < best_bin;
+        if (left) work[begin + nl++] = work[begin + i];  // stable: nl <= i
+        else right_side.push_back(work[begin + i]);
       }
-      std::vector<int> l, r;
-      for (int i = 0; i < n; ++i) (goes_left[i] ? l : r).push_back(work[begin + i]);
-      std::copy(l.begin(), l.end(), work.begin() + begin);
-      std::copy(r.begin(), r.end(), work.begin() + begin + static_cast<int>(l.size()));
-      mid = begin + static_cast<int>(l.size());
+      std::copy(right_side.begin(), right_side.end(), work.begin() + begin + nl);
+      mid = begin + nl;
     }
   }
   if (mid < 0) {
@@ -769,6 +778,9 @@ MeshTree MeshTree::Build(const TriangleMesh& mesh, const MeshTreeConfig& config)
   m.work = {};
   m.node_begin = {};
   m.node_end = {};
+  m.split_tri = {};
+  m.split_centroid = {};
+  m.split_right = {};
   return MeshTree(std::move(impl));
 }
 
