@@ -17,7 +17,7 @@ namespace dishload {
 
 /// Build options for MeshTree.
 struct MeshTreeConfig {
-  int max_leaf_triangles = 4;  ///< a node with at most this many triangles is a leaf (>= 1)
+  int max_leaf_triangles = 3;  ///< a node with at most this many triangles is a leaf (>= 1)
 };
 
 /// The feature of a triangle on which a closest point lies.
@@ -64,8 +64,9 @@ struct MeshTreeNode {
 };
 
 /// A bounding-volume hierarchy of oriented boxes over a mesh, built top-down with boxes fitted to the
-/// covariance of the triangles' area-weighted surface (Gottschalk et al. 1996), split at the mean along
-/// the box axis of least surface-area cost (median below depth 40, so the depth stays bounded). Immutable
+/// covariance of the triangles' area-weighted surface (Gottschalk et al. 1996), split along a box axis
+/// at the mean or at a bin boundary of the centroids, whichever has the least surface-area cost (median
+/// below depth 40, so the depth stays bounded). Immutable
 /// once built; queries are const, thread-safe and allocate nothing (TrianglesWithin allocates its
 /// result). The distance queries run on an internal 4-ary copy of nodes() with single-precision boxes
 /// made conservative; results are computed in double on the triangles and are exact to rounding.
@@ -75,7 +76,7 @@ struct MeshTreeNode {
 /// Signed distances need a closed, consistently oriented mesh for their sign; on an open mesh the sign
 /// follows the pseudonormals and may be wrong away from the surface (mesh_check.h says which meshes are
 /// closed). A query point outside the bounding box of the surface is always reported outside.
-/// Memory: about 300 B per triangle in all (mesh copy, normals and pseudonormals, both hierarchies).
+/// Memory: about 330 B per triangle in all (mesh copy, normals and pseudonormals, both hierarchies).
 class MeshTree {
  public:
   /// Builds the tree; throws InvalidInput (naming the problem and the offending index or value) on bad
