@@ -180,6 +180,23 @@ struct CurveLine {
   std::vector<std::pair<double, double>> points;  // (examples, value)
 };
 
+// The range of a panel's lines: log10 of the examples (a unit wide at least) and the largest finite value.
+struct CurveRange {
+  double xmin, xmax, ymax;
+};
+CurveRange CalcCurveRange(const std::vector<CurveLine>& lines) {
+  CurveRange r{1e300, -1e300, 0.0};
+  for (const CurveLine& l : lines) {
+    for (const auto& [x, y] : l.points) {
+      r.xmin = std::min(r.xmin, std::log10(x));
+      r.xmax = std::max(r.xmax, std::log10(x));
+      if (std::isfinite(y)) r.ymax = std::max(r.ymax, y);
+    }
+  }
+  if (r.xmax <= r.xmin) r.xmax = r.xmin + 1;
+  return r;
+}
+
 std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& left, const std::vector<CurveLine>& right,
                      int subset) {
   const double W = 900, H = 380, pw = 360, ph = 260, top = 50;
@@ -189,15 +206,9 @@ std::string CurveSvg(const std::string& title, const std::vector<CurveLine>& lef
     << "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   o << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << title << "</text>\n";
   const auto panel = [&](double x0, const std::vector<CurveLine>& lines, const std::string& ylabel) {
-    double xmin = 1e300, xmax = -1e300, ymax = 0;
-    for (const CurveLine& l : lines) {
-      for (const auto& [x, y] : l.points) {
-        xmin = std::min(xmin, std::log10(x));
-        xmax = std::max(xmax, std::log10(x));
-        if (std::isfinite(y)) ymax = std::max(ymax, y);
-      }
-    }
-    if (xmax <= xmin) xmax = xmin + 1;
+    const CurveRange range = CalcCurveRange(lines);
+    const double xmin = range.xmin, xmax = range.xmax;
+    double ymax = range.ymax;
     ymax = ymax > 0 ? ymax * 1.1 : 1;
     const auto X = [&](double x) { return x0 + (std::log10(x) - xmin) / (xmax - xmin) * pw; };
     const auto Y = [&](double y) { return top + ph - y / ymax * ph; };
@@ -258,15 +269,9 @@ std::string CurvePng(const std::string& title, const std::vector<CurveLine>& lef
   const plot::Rgb black{0, 0, 0}, grid{225, 225, 225};
   c.Text(W / 2, 16, title, black, 3, 1);
   const auto panel = [&](double x0, const std::vector<CurveLine>& lines, const std::string& ylabel) {
-    double xmin = 1e300, xmax = -1e300, ymax = 0;
-    for (const CurveLine& l : lines) {
-      for (const auto& [x, y] : l.points) {
-        xmin = std::min(xmin, std::log10(x));
-        xmax = std::max(xmax, std::log10(x));
-        if (std::isfinite(y)) ymax = std::max(ymax, y);
-      }
-    }
-    if (xmax <= xmin) xmax = xmin + 1;
+    const CurveRange range = CalcCurveRange(lines);
+    const double xmin = range.xmin, xmax = range.xmax;
+    double ymax = range.ymax;
     // A round tick step (1, 2 or 5 times a power of ten) giving 3 to 6 ticks, the axis up to a multiple.
     ymax = ymax > 0 ? ymax * 1.05 : 1;
     double step = std::pow(10.0, std::floor(std::log10(ymax / 4)));

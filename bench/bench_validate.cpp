@@ -35,10 +35,7 @@ int main(int argc, char** argv) {
 
   // Candidates: uniform over the rack floor, orientations the plate's standing pose (axis along the rows)
   // turned by 0, 45, 90, 135 degrees.
-  Eigen::Matrix3d R_WP;
-  R_WP.col(0) = Eigen::Vector3d::UnitY();
-  R_WP.col(1) = -Eigen::Vector3d::UnitX();
-  R_WP.col(2) = Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d R_WP = CalcSlotFrame(rack);  // x along the tine rows
   const auto orientations = DefaultOrientations(R_WP * CalcPlacingRotation(ItemClass::kPlate).toRotationMatrix());
   Pcg32 rng(seed);
   std::vector<Eigen::Vector3d> points;

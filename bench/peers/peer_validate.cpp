@@ -101,15 +101,6 @@ const Rack& FindRack(const std::vector<Dishwasher>& dws, const std::string& name
   throw InvalidInput("unknown dishwasher in rack '" + name + "' (known: dw1, dw2)");
 }
 
-Eigen::Matrix3d SlotFrame(const Rack& rack) {
-  if (rack.rows.empty()) return Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d R_WP;
-  R_WP.col(0) = rack.rows[0].direction;
-  R_WP.col(1) = Eigen::Vector3d::UnitZ().cross(rack.rows[0].direction).normalized();
-  R_WP.col(2) = Eigen::Vector3d::UnitZ();
-  return R_WP;
-}
-
 std::string Num(double v) { return FormatRoundTrip(v); }
 
 /// CPU time of the calling thread, s: unlike wall time, not inflated by other jobs sharing the cores.
@@ -173,7 +164,7 @@ int Main(int argc, char** argv) {
     const PhysicalMaterial material{info.density, info.friction, 0.0};
     const PlacementValidator validator(clouds[c.rack], material, sim, vc);
     const Eigen::Matrix3d R_WM = Eigen::AngleAxisd(c.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
-                                 SlotFrame(FindRack(dishwashers, c.rack)) * info.q_PO.toRotationMatrix();
+                                 CalcSlotFrame(FindRack(dishwashers, c.rack)) * info.q_PO.toRotationMatrix();
     const double t0 = bench::NowSeconds(), c0 = ThreadCpuSeconds();
     const PlacementResult r = validator.Validate({shapes[c.object], material}, c.p_WX, R_WM);
     const double wall = bench::NowSeconds() - t0, cpu = ThreadCpuSeconds() - c0;

@@ -366,6 +366,16 @@ Dishwasher MakeDishwasher2() {
 
 std::vector<Dishwasher> MakeDishwashers() { return {MakeDishwasher1(), MakeDishwasher2()}; }
 
+Eigen::Matrix3d CalcSlotFrame(const Rack& rack) {
+  if (rack.rows.empty()) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d x = rack.rows[0].direction;
+  Eigen::Matrix3d R_WP;
+  R_WP.col(0) = x;
+  R_WP.col(1) = Eigen::Vector3d::UnitZ().cross(x).normalized();
+  R_WP.col(2) = Eigen::Vector3d::UnitZ();
+  return R_WP;
+}
+
 TriangleMesh MakeRackMesh(const Rack& rack, int slices) {
   TriangleMesh mesh;
   for (const Wire& w : rack.wires) mesh.Append(MakeCylinderBetween(w.p_WA, w.p_WB, w.radius, slices));

@@ -555,13 +555,7 @@ Eigen::Matrix3d CalcSlotFrame(const Scene& scene) {
   for (const Dishwasher& dw : MakeDishwashers()) {
     if (dw.name != scene.dishwasher) continue;
     for (const Rack& rack : dw.racks) {
-      if (rack.name != scene.rack || rack.rows.empty()) continue;
-      const Eigen::Vector3d x = rack.rows[0].direction;
-      Eigen::Matrix3d R_WP;
-      R_WP.col(0) = x;
-      R_WP.col(1) = Eigen::Vector3d::UnitZ().cross(x).normalized();
-      R_WP.col(2) = Eigen::Vector3d::UnitZ();
-      return R_WP;
+      if (rack.name == scene.rack) return CalcSlotFrame(rack);
     }
   }
   return Eigen::Matrix3d::Identity();

@@ -283,3 +283,22 @@ TEST_CASE("dishwasher: plates and saucers fit the lower racks' slots", "[assets]
     }
   }
 }
+
+TEST_CASE("dishwasher: the slot frame of every rack is a right-handed rotation along its first row", "[assets][dishwasher]") {
+  for (const dishload::Dishwasher& dw : dishload::MakeDishwashers()) {
+    for (const dishload::Rack& rack : dw.racks) {
+      INFO(dw.name << " " << rack.name);
+      const Eigen::Matrix3d R_WP = dishload::CalcSlotFrame(rack);
+      CHECK((R_WP.transpose() * R_WP - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+      CHECK(R_WP.determinant() > 0.0);
+      CHECK(R_WP.col(2).isApprox(Eigen::Vector3d::UnitZ()));
+      REQUIRE_FALSE(rack.rows.empty());
+      // x is the first row's direction (horizontal for every bundled rack), so the frame's x axis is the row.
+      CHECK(R_WP.col(0).dot(rack.rows[0].direction.normalized()) > 1.0 - 1e-12);
+    }
+  }
+  // A rack with no rows has the identity.
+  dishload::Rack bare = dishload::MakeDishwasher1().racks.at(0);
+  bare.rows.clear();
+  CHECK(dishload::CalcSlotFrame(bare) == Eigen::Matrix3d::Identity());
+}

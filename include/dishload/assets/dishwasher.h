@@ -102,6 +102,10 @@ Dishwasher MakeDishwasher2();
 /// Both, in order.
 std::vector<Dishwasher> MakeDishwashers();
 
+/// The rack-slot frame P in W: x along the rack's first tine or peg row, z up (identity when the rack has no
+/// rows). The manifest's placing rotations q_PO are relative to it.
+Eigen::Matrix3d CalcSlotFrame(const Rack& rack);
+
 /// The union of the rack's wires, each a closed capped cylinder of `slices` sides (MakeCylinderBetween),
 /// concatenated in wire order (overlapping closed shells, 4 * slices triangles per wire).
 TriangleMesh MakeRackMesh(const Rack& rack, int slices = 12);
