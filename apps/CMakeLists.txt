@@ -1,4 +1,5 @@
-# Each apps/<name>.cpp is one command-line executable; apps/common/ holds their shared argument parsing.
+# Each apps/<name>.cpp is one command-line executable; apps/common/ holds what they share (argument
+# parsing, the sampling flags, the PNG plot).
 file(GLOB app_common_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(app_common_sources)

@@ -14,6 +14,7 @@
 #include <omp.h>
 
 #include "common/cli.h"
+#include "common/sampling_flags.h"
 #include "common/plot_png.h"
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
@@ -336,9 +337,7 @@ int Main(int argc, char** argv) {
   cl.AddInt("splits", 5, "70/30 stratified splits, seeds 1..splits; figures are mean ± std over them");
   cl.AddDouble("test-fraction", 0.3, "held-out fraction, in tenths (0.1 .. 0.5)");
   cl.AddInt("threads", 0, "OpenMP threads for generation (0: all)");
-  cl.AddString("region", "", "only sample placing points inside this box: 'x0 y0 z0 x1 y1 z1' (m, W)");
-  cl.AddString("placing-points", "all", "cloud points to draw placing points from: all, or upper (the cloud's "
-               "upper surface: no point higher by > 1 mm within 5 mm horizontally; training_data.h)");
+  cli::AddSamplingFlags(&cl);
   cl.AddString("models", "logistic,linear_svm,rbf_svm", "comma-separated: logistic, linear_svm, rbf_svm");
   cl.AddString("weighting", "balanced", "class weights for training: none or balanced");
   cl.AddInt("picks-subset", 102, "also report the expected picks on random held-out subsets of this many "
@@ -431,16 +430,7 @@ int Main(int argc, char** argv) {
     source = cl.GetString("data");
   } else {
     TrainingOptions options;
-    if (!cl.GetString("region").empty()) {
-      const auto b = cli::ParseNumberList("region", cl.GetString("region"), 6);
-      options.region_lo = Eigen::Vector3d(b[0], b[1], b[2]);
-      options.region_hi = Eigen::Vector3d(b[3], b[4], b[5]);
-    }
-    if (cl.GetString("placing-points") == "upper") {
-      options.placing_points = PlacingPointSet::kUpperSurface;
-    } else if (cl.GetString("placing-points") != "all") {
-      throw cli::UsageError("--placing-points must be all or upper, got '" + cl.GetString("placing-points") + "'");
-    }
+    cli::ApplySamplingFlags(cl, &options);
     const Scene scene = LoadScene(cl.GetString("scene"));
     const auto gen = TrainingGenerator::Create(scene, options);
     data.header = gen->MakeHeader(seed, static_cast<std::uint64_t>(generate));

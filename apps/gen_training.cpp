@@ -27,6 +27,7 @@
 #endif
 
 #include "common/cli.h"
+#include "common/sampling_flags.h"
 #include "dishload/assets/scene.h"
 #include "dishload/core/error.h"
 #include "dishload/learn/training_data.h"
@@ -255,9 +256,7 @@ int Main(int argc, char** argv) {
   cl.AddInt("seed", 1, "seed: example i depends on (seed, i) only");
   cl.AddInt("threads", 0, "OpenMP threads (0: all)");
   cl.AddString("yaws", "0,45,90,135", "orientations: yaws in degrees about up applied to the placing pose");
-  cl.AddString("region", "", "only sample placing points inside this box: 'x0 y0 z0 x1 y1 z1' (m, W)");
-  cl.AddString("placing-points", "all", "cloud points to draw placing points from: all, or upper (the cloud's "
-               "upper surface: no point higher by > 1 mm within 5 mm horizontally; training_data.h)");
+  cli::AddSamplingFlags(&cl);
   cl.AddString("shard", "0/1", "k/N: make the examples i with i % N == k (an array job's part)");
   cl.AddFlag("resume", "continue --out: keep its rows (same seed and configuration) and add the missing ones");
   cl.AddDouble("clearance", ValidatorConfig{}.clearance, "release height above the placing point, m");
@@ -284,16 +283,7 @@ int Main(int argc, char** argv) {
   ParseShard(cl.GetString("shard"), &shard_index, &shard_count);
   TrainingOptions options;
   options.yaw_deg = cli::ParseNumberList("yaws", cl.GetString("yaws"));
-  if (!cl.GetString("region").empty()) {
-    const auto b = cli::ParseNumberList("region", cl.GetString("region"), 6);
-    options.region_lo = Eigen::Vector3d(b[0], b[1], b[2]);
-    options.region_hi = Eigen::Vector3d(b[3], b[4], b[5]);
-  }
-  if (cl.GetString("placing-points") == "upper") {
-    options.placing_points = PlacingPointSet::kUpperSurface;
-  } else if (cl.GetString("placing-points") != "all") {
-    throw cli::UsageError("--placing-points must be all or upper, got '" + cl.GetString("placing-points") + "'");
-  }
+  cli::ApplySamplingFlags(cl, &options);
   options.validator.clearance = cl.GetDouble("clearance");
   options.sim.time_step = cl.GetDouble("time-step");
   const bool root = Rank() == 0;

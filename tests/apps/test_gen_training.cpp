@@ -242,7 +242,8 @@ TEST_CASE("gen_training: bad input exits non-zero with a message and writes noth
   for (const Case& c : {Case{"--scene " + missing, 1, "no_such.scene"}, Case{"--count 0", 2, "--count"},
                         Case{"--shard 2/2", 2, "--shard"}, Case{"--shard x", 2, "--shard"},
                         Case{"--shard 1/", 2, "--shard"}, Case{"--yaws a,b", 2, "--yaws"},
-                        Case{"--region '1 2 3'", 2, "--region"}, Case{"--objects teapot", 2, "teapot"},
+                        Case{"--region '1 2 3'", 2, "--region"}, Case{"--placing-points top", 2, "--placing-points"},
+                        Case{"--objects teapot", 2, "teapot"},
                         Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"},
                         Case{"--checkpoint -1", 2, "--checkpoint"},
                         Case{"--resume", 1, "cannot open"}}) {
