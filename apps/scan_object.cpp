@@ -39,25 +39,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-std::vector<double> ParseNumbers(const std::string& flag, const std::string& text, std::size_t count) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x)) {
-      throw cli::UsageError("--" + flag + ": '" + item + "' is not a number");
-    }
-    v.push_back(x);
-  }
-  if (v.size() != count) {
-    throw cli::UsageError("--" + flag + " needs " + std::to_string(count) + " comma-separated numbers, got '" + text +
-                          "'");
-  }
-  return v;
-}
-
 double RotationAngle(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle(); }
 
 int Main(int argc, char** argv) {
@@ -84,7 +65,7 @@ int Main(int argc, char** argv) {
   if (!(step > 0 && step <= 360)) throw cli::UsageError("--step must be in (0, 360] degrees");
   if (cl.GetInt("seed") < 0) throw cli::UsageError("--seed must be >= 0");
   const auto seed = static_cast<std::uint64_t>(cl.GetInt("seed"));
-  const std::vector<double> pose_error = ParseNumbers("pose-error", cl.GetString("pose-error"), 2);
+  const std::vector<double> pose_error = cli::ParseNumberList("pose-error", cl.GetString("pose-error"), 2);
   if (pose_error[0] < 0 || pose_error[1] < 0) throw cli::UsageError("--pose-error values must be >= 0");
   RegistrationConfig reg;
   reg.method = RegistrationMethod::kIcp;

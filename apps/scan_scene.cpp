@@ -27,18 +27,7 @@ using namespace dishload;
 namespace {
 
 Eigen::Isometry3d ParsePose(const std::string& text) {
-  std::vector<double> v;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(x)) {
-      throw cli::UsageError("--pose: '" + item + "' is not a number");
-    }
-    v.push_back(x);
-  }
-  if (v.size() != 6) throw cli::UsageError("--pose needs x,y,z,roll,pitch,yaw (6 numbers), got '" + text + "'");
+  const std::vector<double> v = cli::ParseNumberList("pose", text, 6);  // x, y, z, roll, pitch, yaw
   const double deg = M_PI / 180.0;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = (Eigen::AngleAxisd(v[5] * deg, Eigen::Vector3d::UnitZ()) *

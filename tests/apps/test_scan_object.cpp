@@ -51,7 +51,7 @@ TEST_CASE("scan_object: bad files exit 1, bad usage 2, with a message", "[apps][
       {"--object teapot" + out, 2, "no 'teapot' in the manifest"},
       {"--views 0" + out, 2, "--views"},
       {"--pose-error 0.03" + out, 2, "--pose-error"},
-      {"--pose-error a,5" + out, 2, "not a number"},
+      {"--pose-error a,5" + out, 2, "needs a finite number, got 'a'"},
       {"--sensor kinect" + out, 2, "--sensor"},
       {"--method ndt" + out, 2, "--method"},
       {"--views 3", 2, "--out is required"},
