@@ -6,7 +6,8 @@
 //
 // Environment: BENCH_SENSORS=swissranger,bumblebee,laser_line (a comma-separated subset);
 // BENCH_BASELINE_SCANS=N (default 10): the first N scans of each sensor also run the PCL baseline (0: none);
-// BENCH_REGISTER=1: the 3 views are merged by RegisterViews (GICP seeded by believed poses with 30 mm RMS /
+// BENCH_SEG_HEIGHT_ONLY=1: the segmentation's height rule alone (no footprint rule, the
+// segmentation before the footprint rule); BENCH_REGISTER=1: the 3 views are merged by RegisterViews (GICP seeded by believed poses with 30 mm RMS /
 // 5 deg error) instead of by their true poses; BENCH_NOISE_FREE=1 turns the sensors' noise and flying pixels
 // off (a check of the pipeline); BENCH_NO_TABLE=1 scans the item alone (no table, no plane segmentation: the
 // matcher's accuracy without the segmentation's losses); BENCH_VERBOSE=1 prints every scan.
@@ -244,6 +245,11 @@ MatchResult ToMatchResult(const Matrix4d& T) {
   return r;
 }
 
+int EnvInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::atoi(v) : fallback;
+}
+
 // The object's points in W from views_S[k] (sensor frame) placed by X_WS[k]: per view a kVoxel
 // downsample, statistical outlier removal and normals toward its sensor; the views merged (kVoxel), the table
 // plane segmented and outliers removed again. `sigma`: the sensor's depth noise at the item's range; the
@@ -268,6 +274,8 @@ PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vect
   dishload::SupportSegmentationConfig seg;
   seg.distance_threshold = std::max(0.002, 2.5 * sigma);
   seg.min_height = std::max(0.003, 3.0 * sigma);
+  seg.footprint_below = std::max(0.002, 2.0 * sigma);
+  if (EnvInt("BENCH_SEG_HEIGHT_ONLY", 0) != 0) seg.footprint_margin = -1;  // the height rule alone
   return dishload::RemoveStatisticalOutliers(dishload::SegmentFromSupport(merged_W, seg).object, {});
 }
 
@@ -281,10 +289,6 @@ std::vector<std::string> Split(const std::string& s) {
   return out;
 }
 
-int EnvInt(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  return v ? std::atoi(v) : fallback;
-}
 
 // Per-scan results of one method.
 struct Outcome {

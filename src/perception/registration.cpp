@@ -16,6 +16,7 @@
 
 #include <pcl/console/print.h>
 #include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
@@ -79,6 +80,49 @@ void Append(const PointCloud& src, PointCloud* dst) {
   } else {
     dst->normals.clear();
   }
+}
+
+// Andrew's monotone chain: the convex hull of `pts`, counter-clockwise, no collinear vertices (1 or 2
+// vertices when the points are all equal or collinear).
+std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return pts;
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {  // lower chain
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i - 1]) <= 0) --k;
+    hull[k++] = pts[i - 1];
+  }
+  hull.resize(k - 1);  // the last point is the first
+  return hull;
+}
+
+// Whether q lies within `margin` (>= 0) of the convex polygon `hull` (counter-clockwise, as above) or in it.
+bool InDilatedHull(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q, double margin) {
+  const size_t m = hull.size();
+  if (m == 0) return false;
+  if (m == 1) return (q - hull[0]).norm() <= margin;
+  bool inside = m >= 3;
+  for (size_t i = 0; i < m; ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % m];
+    const Eigen::Vector2d ab = b - a;
+    const double cr = ab.x() * (q.y() - a.y()) - ab.y() * (q.x() - a.x());
+    if (cr < 0) inside = false;
+    const double t = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    if ((q - (a + t * ab)).norm() <= margin) return true;
+  }
+  return inside;
 }
 
 PointCloud Select(const PointCloud& cloud, const std::vector<int>& indices) {
@@ -255,6 +299,16 @@ SupportSegmentation SegmentFromSupport(const PointCloud& cloud, const SupportSeg
   DISHLOAD_THROW_UNLESS(std::isfinite(config.min_height) && std::isfinite(config.max_height) &&
                             (config.max_height <= 0 || config.max_height > config.min_height),
                         "SegmentFromSupport: bad heights min " << config.min_height << ", max " << config.max_height);
+  DISHLOAD_THROW_UNLESS(std::isfinite(config.footprint_margin) && std::isfinite(config.footprint_below) &&
+                            config.footprint_below >= 0 && std::isfinite(config.footprint_radius) &&
+                            config.footprint_radius > 0 && config.footprint_min_neighbors >= 0 &&
+                            std::isfinite(config.footprint_cluster_distance) &&
+                            config.footprint_cluster_distance > 0,
+                        "SegmentFromSupport: bad footprint parameters: margin "
+                            << config.footprint_margin << ", below " << config.footprint_below << ", radius "
+                            << config.footprint_radius << ", min_neighbors " << config.footprint_min_neighbors
+                            << ", cluster_distance " << config.footprint_cluster_distance
+                            << " (need below >= 0, radius > 0, min_neighbors >= 0, cluster_distance > 0)");
   DISHLOAD_THROW_UNLESS(cloud.size() >= 3, "SegmentFromSupport: need >= 3 points, got " << cloud.size());
   CheckFinite(cloud, "SegmentFromSupport");
 
@@ -290,9 +344,83 @@ SupportSegmentation SegmentFromSupport(const PointCloud& cloud, const SupportSeg
   out.d = d;
   out.plane_inliers.assign(inliers.indices.begin(), inliers.indices.end());
   std::sort(out.plane_inliers.begin(), out.plane_inliers.end());
+  std::vector<double> h(cloud.size());
+  std::vector<int> seeds;
   for (int i = 0; i < cloud.size(); ++i) {
-    const double h = n.dot(cloud.points[i]) + d;
-    if (h > config.min_height && (config.max_height <= 0 || h < config.max_height)) out.object_indices.push_back(i);
+    h[i] = n.dot(cloud.points[i]) + d;
+    if (h[i] > config.min_height && (config.max_height <= 0 || h[i] < config.max_height)) seeds.push_back(i);
+  }
+  DISHLOAD_THROW_UNLESS(!seeds.empty(), "SegmentFromSupport: no object on the plane: none of "
+                                            << cloud.size() << " points is more than " << config.min_height
+                                            << " m above it"
+                                            << (config.max_height > 0 ? " and below max_height" : ""));
+  if (config.footprint_margin < 0) {
+    out.object_indices = seeds;
+    out.object = Select(cloud, out.object_indices);
+    return out;
+  }
+  // The plane's frame P: origin -d n (the foot of the cloud frame's origin), axes e1, e2 in the plane.
+  const Eigen::Vector3d e1 = n.unitOrthogonal();
+  const Eigen::Vector3d e2 = n.cross(e1);
+  const Eigen::Vector3d p_origin = -d * n;
+  const auto in_plane = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(e1.dot(p), e2.dot(p)); };
+  // The counted seeds (enough seed neighbours), then their clusters (single linkage within
+  // footprint_cluster_distance), one hull per cluster: the table between two separate parts stays table.
+  std::vector<std::vector<Eigen::Vector2d>> hulls;
+  {
+    PointCloud seed_cloud = Select(cloud, seeds);
+    seed_cloud.normals.clear();
+    const PclCloud::Ptr pcl_seeds = ToPcl(seed_cloud);
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(pcl_seeds);
+    std::vector<int> nn;
+    std::vector<float> nn_d2;
+    std::vector<char> counted(seeds.size(), 0);
+    for (size_t k = 0; k < seeds.size(); ++k) {
+      const int count = tree.radiusSearch(pcl_seeds->points[k], static_cast<float>(config.footprint_radius), nn,
+                                          nn_d2, config.footprint_min_neighbors + 1);
+      counted[k] = count >= config.footprint_min_neighbors + 1;
+    }
+    std::vector<char> visited(seeds.size(), 0);
+    for (size_t k0 = 0; k0 < seeds.size(); ++k0) {
+      if (!counted[k0] || visited[k0]) continue;
+      std::vector<Eigen::Vector2d> cluster;
+      std::vector<int> queue{static_cast<int>(k0)};
+      visited[k0] = 1;
+      while (!queue.empty()) {
+        const int k = queue.back();
+        queue.pop_back();
+        cluster.push_back(in_plane(cloud.points[seeds[k]]));
+        tree.radiusSearch(pcl_seeds->points[k], static_cast<float>(config.footprint_cluster_distance), nn, nn_d2);
+        for (int j : nn) {
+          if (counted[j] && !visited[j]) {
+            visited[j] = 1;
+            queue.push_back(j);
+          }
+        }
+      }
+      hulls.push_back(ConvexHull2d(std::move(cluster)));
+    }
+  }
+  DISHLOAD_THROW_UNLESS(!hulls.empty(),
+                        "SegmentFromSupport: no object footprint: none of the "
+                            << seeds.size() << " points more than " << config.min_height << " m above the plane has "
+                            << config.footprint_min_neighbors << " others within " << config.footprint_radius << " m");
+  for (const std::vector<Eigen::Vector2d>& hull : hulls) {
+    out.footprint_hulls.emplace_back();
+    for (const Eigen::Vector2d& q : hull) out.footprint_hulls.back().push_back(p_origin + q.x() * e1 + q.y() * e2);
+  }
+  const auto in_footprint = [&](const Eigen::Vector2d& q) {
+    for (const std::vector<Eigen::Vector2d>& hull : hulls) {
+      if (InDilatedHull(hull, q, config.footprint_margin)) return true;
+    }
+    return false;
+  };
+  for (int i = 0; i < cloud.size(); ++i) {
+    if (h[i] < -config.footprint_below || (config.max_height > 0 && h[i] >= config.max_height)) continue;
+    if (!in_footprint(in_plane(cloud.points[i]))) continue;
+    out.object_indices.push_back(i);
+    if (h[i] <= config.min_height) out.footprint_indices.push_back(i);
   }
   out.object = Select(cloud, out.object_indices);
   return out;

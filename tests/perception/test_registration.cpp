@@ -2,7 +2,9 @@
 // object (a box and a cylinder) on a table box, three turntable views from a noisy swissranger, the
 // kinematic poses of views 1 and 2 off by 3 cm and 5 degrees; recovery of the true poses, the merged cloud
 // against the true surface, injected outliers, the table plane, determinism and bad input.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <limits>
 #include <memory>
@@ -296,4 +298,158 @@ TEST_CASE("registration: bad input", "[perception]") {
   CHECK_THROWS_WITH(SegmentFromSupport(PointCloud{}), Contains("need >= 3 points"));
   seg.distance_threshold = 0;
   CHECK_THROWS_WITH(SegmentFromSupport(good, seg), Contains("distance_threshold"));
+}
+
+namespace {
+
+// A synthetic upright plate on a table at z = 0, points on a 4 mm grid with N(0, sigma) noise along z (the
+// depth direction, roughly): the floor (r < 80 mm) 6 mm high, the rim (80-120 mm) rising linearly to 25 mm,
+// the table everywhere in the 0.4 m square outside r = 120 mm (under the plate it is hidden). Labels: 0
+// table, 1 floor, 2 rim.
+struct PlateScan {
+  static constexpr double kFloorR = 0.08, kPlateR = 0.12, kFloorH = 0.006, kRimH = 0.025;
+  PointCloud cloud;
+  std::vector<int> label;
+};
+
+PlateScan MakePlateScan(double sigma, uint64_t seed) {
+  PlateScan s;
+  Pcg32 rng(seed);
+  const Vector3d centre(0.03, -0.02, 0.0);
+  for (int i = -50; i < 50; ++i) {
+    for (int j = -50; j < 50; ++j) {
+      const Vector3d q(0.004 * i + 0.001, 0.004 * j + 0.001, 0.0);
+      const double r = q.norm();
+      double z = 0.0;
+      int l = 0;
+      if (r < PlateScan::kFloorR) {
+        z = PlateScan::kFloorH;
+        l = 1;
+      } else if (r < PlateScan::kPlateR) {
+        z = PlateScan::kFloorH + (PlateScan::kRimH - PlateScan::kFloorH) * (r - PlateScan::kFloorR) /
+                                     (PlateScan::kPlateR - PlateScan::kFloorR);
+        l = 2;
+      }
+      s.cloud.points.push_back(centre + q + Vector3d(0, 0, z + rng.Normal(0.0, sigma)));
+      s.label.push_back(l);
+    }
+  }
+  return s;
+}
+
+double RadiusFromCentre(const Vector3d& p) { return (p - Vector3d(0.03, -0.02, 0.0)).head<2>().norm(); }
+
+SupportSegmentationConfig PlateConfig(double sigma) {
+  SupportSegmentationConfig c;
+  c.distance_threshold = 2.5 * sigma;
+  c.min_height = 3.0 * sigma;
+  c.footprint_below = 2.0 * sigma;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("segmentation: the footprint rule keeps a plate's floor and drops the table around it", "[perception]") {
+  const double sigma = 0.004;  // SwissRanger-like at 0.7 m: 3 sigma = 12 mm is above the 6 mm floor
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    CAPTURE(seed);
+    const PlateScan scan = MakePlateScan(sigma, seed);
+    const SupportSegmentationConfig config = PlateConfig(sigma);
+    const SupportSegmentation s = SegmentFromSupport(scan.cloud, config);
+    std::vector<int> total(3, 0), kept(3, 0);
+    for (int l : scan.label) ++total[l];
+    for (int i : s.object_indices) ++kept[scan.label[i]];
+    CAPTURE(total[0], total[1], total[2], kept[0], kept[1], kept[2], s.footprint_indices.size());
+    // The floor (below 3 sigma, so mostly lost by the height rule) and the rim are kept. With the true
+    // plane only floor points more than 3.5 sigma below their mean (6 + 8 mm) would go (2.3e-4); RANSAC's
+    // plane at this noise can be tilted by up to 2 deg (seed 3: 21 floor points lost), hence 2 %.
+    CHECK(kept[1] >= total[1] * 98 / 100);
+    CHECK(kept[2] >= total[2] * 99 / 100);
+    // No table point outside the dilated true footprint is kept: the hull of the seeds lies within the plate
+    // (isolated noise above 3 sigma on the table has no neighbours and does not count).
+    for (int i : s.object_indices) {
+      if (scan.label[i] == 0) CHECK(RadiusFromCentre(scan.cloud.points[i]) <= PlateScan::kPlateR + config.footprint_margin);
+    }
+    CHECK(kept[0] <= total[0] / 20);  // so almost every table point is dropped
+    // The rim is one cluster with a many-sided hull; noise clumps on the floor may add small ones inside.
+    REQUIRE(!s.footprint_hulls.empty());
+    size_t largest = 0;
+    for (const std::vector<Vector3d>& hull : s.footprint_hulls) {
+      largest = std::max(largest, hull.size());
+      for (const Vector3d& p : hull) {
+        CHECK(std::abs(s.n.dot(p) + s.d) < 1e-9);
+        CHECK(RadiusFromCentre(p) <= PlateScan::kPlateR + 1e-3);
+      }
+    }
+    CHECK(largest >= 8);
+    // The indices: ascending, the footprint's a subset with heights at most min_height, object = selection.
+    CHECK(std::is_sorted(s.object_indices.begin(), s.object_indices.end()));
+    CHECK(s.object.size() == static_cast<int>(s.object_indices.size()));
+    for (int i : s.footprint_indices) {
+      CHECK(std::binary_search(s.object_indices.begin(), s.object_indices.end(), i));
+      CHECK(s.n.dot(scan.cloud.points[i]) + s.d <= config.min_height);
+    }
+    // The height rule alone (footprint off) loses most of the floor: the failure this rule repairs.
+    SupportSegmentationConfig height_only = config;
+    height_only.footprint_margin = -1;
+    const SupportSegmentation h = SegmentFromSupport(scan.cloud, height_only);
+    int floor_kept_by_height = 0;
+    for (int i : h.object_indices) floor_kept_by_height += scan.label[i] == 1;
+    CHECK(floor_kept_by_height < total[1] / 5);  // P(N(6, 4) > 12) = 0.067
+    CHECK(h.footprint_indices.empty());
+    CHECK(h.footprint_hulls.empty());
+    for (int i : h.object_indices) {  // the height rule's object points are kept, its table noise is not
+      if (scan.label[i] != 0) CHECK(std::binary_search(s.object_indices.begin(), s.object_indices.end(), i));
+    }
+  }
+}
+
+TEST_CASE("segmentation: points below the plane inside the footprint and far outliers", "[perception]") {
+  const double sigma = 0.004;
+  PlateScan scan = MakePlateScan(sigma, 9);
+  const int n0 = scan.cloud.size();
+  // Inside the footprint: 10 points 30 mm below the table (more than footprint_below: dropped). Outside it:
+  // 6 isolated points 50 mm above the table, 50 mm apart (too few neighbours: they do not widen the
+  // footprint and, outside it, are dropped with the table around them).
+  for (int k = 0; k < 10; ++k) scan.cloud.points.emplace_back(0.03 + 0.005 * k, -0.02, -0.03);
+  for (int k = 0; k < 6; ++k) scan.cloud.points.emplace_back(-0.16 + 0.05 * k, 0.17, 0.05);
+  const SupportSegmentation s = SegmentFromSupport(scan.cloud, PlateConfig(sigma));
+  for (int i : s.object_indices) CHECK(!(i >= n0 && i < n0 + 10));
+  for (int i : s.object_indices) CHECK(scan.cloud.points[i].y() < 0.15);
+  int plate_kept = 0, plate = 0;
+  for (int i = 0; i < n0; ++i) plate += scan.label[i] != 0;
+  for (int i : s.object_indices) plate_kept += i < n0 && scan.label[i] != 0;
+  CHECK(plate_kept >= plate - 6);
+  REQUIRE(!s.footprint_hulls.empty());
+  for (const std::vector<Vector3d>& hull : s.footprint_hulls) {
+    for (const Vector3d& p : hull) CHECK(RadiusFromCentre(p) <= PlateScan::kPlateR + 1e-3);
+  }
+}
+
+TEST_CASE("segmentation: no object on the plane", "[perception]") {
+  PointCloud flat;
+  for (int i = 0; i < 30; ++i) {
+    for (int j = 0; j < 30; ++j) flat.points.emplace_back(0.01 * i, 0.01 * j, 0.0);
+  }
+  CHECK_THROWS_AS(SegmentFromSupport(flat), InvalidInput);
+  CHECK_THROWS_WITH(SegmentFromSupport(flat), Contains("no object on the plane: none of 900 points"));
+  // Isolated points above it: seeds, but no footprint.
+  PointCloud sparse = flat;
+  for (int k = 0; k < 3; ++k) sparse.points.emplace_back(0.1 * k, 0.1, 0.05);
+  CHECK_THROWS_WITH(SegmentFromSupport(sparse), Contains("no object footprint: none of the 3 points"));
+  SupportSegmentationConfig off;
+  off.footprint_margin = -1;  // the height rule alone takes them
+  CHECK(SegmentFromSupport(sparse, off).object.size() == 3);
+  SupportSegmentationConfig bad;
+  bad.footprint_radius = 0;
+  CHECK_THROWS_WITH(SegmentFromSupport(sparse, bad), Contains("bad footprint parameters"));
+  bad = {};
+  bad.footprint_below = -0.001;
+  CHECK_THROWS_WITH(SegmentFromSupport(sparse, bad), Contains("bad footprint parameters"));
+  bad = {};
+  bad.footprint_cluster_distance = 0;
+  CHECK_THROWS_WITH(SegmentFromSupport(sparse, bad), Contains("bad footprint parameters"));
+  bad = {};
+  bad.footprint_min_neighbors = -1;
+  CHECK_THROWS_WITH(SegmentFromSupport(sparse, bad), Contains("bad footprint parameters"));
 }

@@ -90,24 +90,46 @@ struct SupportSegmentationConfig {
   double distance_threshold = 0.01;  ///< m (> 0): RANSAC inlier distance to the plane
   int max_iterations = 1000;         ///< RANSAC iterations (>= 1)
   int min_inliers = 50;              ///< fewer plane inliers than this: no plane (error)
-  /// The plane's normal n is oriented so that n . up >= 0; the object is every point with
-  /// n . p + d > min_height (m, > distance_threshold recommended) and, if max_height > 0, < max_height.
+  /// The plane's normal n is oriented so that n . up >= 0; h(p) = n . p + d is a point's height above it.
+  /// Every point with h > min_height (m, > distance_threshold recommended; 3 sigma of the sensor's noise)
+  /// and, if max_height > 0, h < max_height is object (a "seed").
   Eigen::Vector3d up{Eigen::Vector3d::UnitZ()};
   double min_height = 0.015;
   double max_height = 0.0;
+  /// Footprint rule (on when footprint_margin >= 0): the seeds that have at least footprint_min_neighbors
+  /// other seeds within footprint_radius (m, > 0; isolated noise above the table does not count) are
+  /// clustered (single linkage, footprint_cluster_distance m, > 0); the object's footprint is the union of
+  /// the clusters' 2D convex hulls of their projections onto the plane, dilated by footprint_margin (m).
+  /// A point whose projection lies in the footprint and with -footprint_below <= h (m, >= 0; about 2 sigma)
+  /// (and h < max_height if set) is object, however close to the plane: the table under an object is hidden
+  /// by it, so low points there are the object's floor or base (an upright plate's floor is 6 mm high).
+  /// Points outside the footprint are not object, seeds included (isolated noise). The table between the
+  /// clusters stays table, but a concave part's hull takes the visible table in its concavity (e.g. between
+  /// a mug's handle and body, a few points). footprint_margin < 0: the height rule alone.
+  double footprint_margin = 0.005;
+  double footprint_below = 0.005;
+  double footprint_radius = 0.012;
+  int footprint_min_neighbors = 4;  ///< >= 0
+  double footprint_cluster_distance = 0.02;
 };
 
 struct SupportSegmentation {
   Eigen::Vector3d n{Eigen::Vector3d::UnitZ()};  ///< unit plane normal in the cloud's frame, n . up >= 0
   double d{0.0};                                 ///< plane: n . p + d = 0
   std::vector<int> plane_inliers;                ///< indices into the input, ascending
-  PointCloud object;                             ///< points above the plane (normals kept), input order
+  PointCloud object;                             ///< the object's points (normals kept), input order
   std::vector<int> object_indices;               ///< their indices into the input, ascending
+  std::vector<int> footprint_indices;            ///< those with h <= min_height (footprint rule), ascending
+  /// The footprint: one convex hull per cluster (before the dilation), counter-clockwise about n, its
+  /// vertices points of the plane in the cloud's frame; empty when the rule is off.
+  std::vector<std::vector<Eigen::Vector3d>> footprint_hulls;
 };
 
-/// Fits the dominant plane of `cloud` (finite points, >= 3) by RANSAC (pcl::SACSegmentation, fixed seed,
-/// so deterministic) and returns the points above it. Throws InvalidInput for a bad config, a non-finite
-/// point or too few points, and when no plane with min_inliers inliers is found.
+/// Fits the dominant plane of `cloud` (finite points, >= 3; any frame, results in the same frame) by RANSAC
+/// (pcl::SACSegmentation, fixed seed, so deterministic) and returns the object on it: the points above it
+/// and, with the footprint rule, the low points within the object's footprint. Throws InvalidInput for a
+/// bad config, a non-finite point or too few points, when no plane with min_inliers inliers is found, when
+/// no point is higher than min_height above it, and (footprint rule) when no seed has enough neighbours.
 SupportSegmentation SegmentFromSupport(const PointCloud& cloud, const SupportSegmentationConfig& config = {});
 
 /// @}
