@@ -9,12 +9,14 @@
 // 0.6 m up; N turntable views swing it about the vertical axis through the object, --step degrees apart (35). The
 // believed (kinematic) pose of every view but the first is perturbed by PerturbPose: translation sigma
 // T / sqrt(3) per axis (so the RMS offset is T metres), angle sigma A degrees, from Pcg32(seed). The views
-// are registered (RegisterViews, view 0 the anchor), the table plane is found (SegmentFromSupport) and the
-// points above it are matched against every manifest object (MatchToDatabase; level sets cached in
+// are registered (RegisterViews, view 0 the anchor), the table plane is found and the object segmented
+// (SegmentFromSupport with thresholds from the sensor's noise sigma at the aimed range: seeds above 3 sigma,
+// or --min-height, and the footprint rule for the lower points) and the object's points are matched against every manifest object (MatchToDatabase; level sets cached in
 // --cache-dir, default PREFIX_cache). Prints the registration errors against the true poses, the winner,
 // its scale, the pose error against the truth and the margin. Writes PREFIX_view_k.pcd (view k's points
 // in W by its believed pose), PREFIX_merged.pcd and PREFIX_object.pcd (in W).
 // Exit 1 with the message for a bad file (manifest, mesh, cache), 2 for bad usage.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -72,7 +74,9 @@ int Main(int argc, char** argv) {
   cl.AddInt("seed", 1, "seed of the pose error and the sensor noise (>= 0)");
   cl.AddString("method", "gicp", "registration: gicp or icp (point to point; slides on the table plane)");
   cl.AddDouble("level-set-voxel", 0.003, "voxel of the database level sets (m)");
-  cl.AddDouble("min-height", 0.015, "object points: higher than this above the table plane (m)");
+  cl.AddDouble("min-height", 0.0,
+               "object seeds: higher than this above the table plane (m; 0: 3 sigma of the sensor's noise at the "
+               "aimed range)");
   cl.AddString("cache-dir", "", "level-set cache directory (default PREFIX_cache)");
   cl.AddString("out", "", "output prefix");
   if (!cl.Parse(argc, argv)) return 0;
@@ -123,7 +127,8 @@ int Main(int argc, char** argv) {
   scene[1].tree = std::make_shared<const MeshTree>(MeshTree::Build(LoadMesh(object->mesh_path)));
   scene[1].X_WM = X_WO;
 
-  const Eigen::Isometry3d X_WS0 = CalcLookAtPose({0.8, 0.0, 0.6}, {0.0, 0.0, 0.03});
+  const Eigen::Vector3d p_W_aim(0.0, 0.0, 0.03);
+  const Eigen::Isometry3d X_WS0 = CalcLookAtPose({0.8, 0.0, 0.6}, p_W_aim);
   std::vector<double> theta;
   for (long long k = 0; k < views; ++k) theta.push_back(step * kDeg * static_cast<double>(k));
   const std::vector<Eigen::Isometry3d> X_WS_true = CalcTurntablePoses(X_WS0, Eigen::Vector3d::Zero(), theta);
@@ -158,12 +163,21 @@ int Main(int argc, char** argv) {
                 r.converged[k] ? "" : " (not converged)");
   }
   SavePointCloud(prefix + "_merged.pcd", r.merged_W);
+  // The segmentation's thresholds from the sensor's noise sigma at the aimed range (the robot knows both):
+  // plane inliers within 2.5 sigma, object seeds above 3 sigma, and the footprint rule keeps the object's
+  // points down to 2 sigma below the plane inside the seeds' footprint (a plate's 6 mm floor).
+  const double sigma = sensor_config.CalcNoiseStd((X_WS0.translation() - p_W_aim).norm());
   SupportSegmentationConfig seg_config;
+  seg_config.distance_threshold = std::max(0.002, 2.5 * sigma);
   seg_config.min_height = cl.GetDouble("min-height");
   if (!(seg_config.min_height >= 0)) throw cli::UsageError("--min-height must be >= 0");
+  if (seg_config.min_height == 0) seg_config.min_height = std::max(0.003, 3.0 * sigma);
+  seg_config.footprint_below = std::max(0.002, 2.0 * sigma);
   const SupportSegmentation seg = SegmentFromSupport(r.merged_W, seg_config);
-  std::printf("table plane n = (%.4f, %.4f, %.4f), d = %.4f m; %d object points of %d\n", seg.n.x(), seg.n.y(),
-              seg.n.z(), seg.d, seg.object.size(), r.merged_W.size());
+  std::printf("table plane n = (%.4f, %.4f, %.4f), d = %.4f m; %d object points of %d (seeds above %.1f mm, %zu "
+              "lower ones inside their footprint)\n",
+              seg.n.x(), seg.n.y(), seg.n.z(), seg.d, seg.object.size(), r.merged_W.size(),
+              seg_config.min_height * 1e3, seg.footprint_indices.size());
   SavePointCloud(prefix + "_object.pcd", seg.object);
   if (seg.object.size() < 3) throw InvalidInput("too few points above the table to match");
 
