@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 
+#include <Eigen/Eigenvalues>
 #include <pcl/console/print.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/kdtree/kdtree_flann.h>
@@ -303,11 +304,13 @@ SupportSegmentation SegmentFromSupport(const PointCloud& cloud, const SupportSeg
                             config.footprint_below >= 0 && std::isfinite(config.footprint_radius) &&
                             config.footprint_radius > 0 && config.footprint_min_neighbors >= 0 &&
                             std::isfinite(config.footprint_cluster_distance) &&
+                            std::isfinite(config.footprint_min_mean_height) &&
                             config.footprint_cluster_distance > 0,
                         "SegmentFromSupport: bad footprint parameters: margin "
                             << config.footprint_margin << ", below " << config.footprint_below << ", radius "
                             << config.footprint_radius << ", min_neighbors " << config.footprint_min_neighbors
-                            << ", cluster_distance " << config.footprint_cluster_distance
+                            << ", cluster_distance " << config.footprint_cluster_distance << ", min_mean_height "
+                            << config.footprint_min_mean_height
                             << " (need below >= 0, radius > 0, min_neighbors >= 0, cluster_distance > 0)");
   DISHLOAD_THROW_UNLESS(cloud.size() >= 3, "SegmentFromSupport: need >= 3 points, got " << cloud.size());
   CheckFinite(cloud, "SegmentFromSupport");
@@ -360,14 +363,49 @@ SupportSegmentation SegmentFromSupport(const PointCloud& cloud, const SupportSeg
     return out;
   }
   // The plane's frame P: origin -d n (the foot of the cloud frame's origin), axes e1, e2 in the plane.
-  const Eigen::Vector3d e1 = n.unitOrthogonal();
-  const Eigen::Vector3d e2 = n.cross(e1);
-  const Eigen::Vector3d p_origin = -d * n;
+  Eigen::Vector3d e1, e2;
   const auto in_plane = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d(e1.dot(p), e2.dot(p)); };
-  // The counted seeds (enough seed neighbours), then their clusters (single linkage within
-  // footprint_cluster_distance), one hull per cluster: the table between two separate parts stays table.
   std::vector<std::vector<Eigen::Vector2d>> hulls;
-  {
+  const auto in_footprint = [&](const Eigen::Vector2d& q) {
+    for (const std::vector<Eigen::Vector2d>& hull : hulls) {
+      if (InDilatedHull(hull, q, config.footprint_margin)) return true;
+    }
+    return false;
+  };
+  // Three passes: the footprint from RANSAC's plane; then twice the plane refitted (least squares) to its
+  // inliers (within distance_threshold) outside the footprint (the object's low parts, a plate's floor,
+  // bias and tilt RANSAC's refit by mm), and the seeds and the footprint again from the refitted plane.
+  for (int pass = 0; pass < 3; ++pass) {
+    if (pass >= 1) {
+      std::vector<int> table;
+      for (int i = 0; i < cloud.size(); ++i) {
+        if (std::abs(h[i]) <= config.distance_threshold && !in_footprint(in_plane(cloud.points[i]))) {
+          table.push_back(i);
+        }
+      }
+      if (static_cast<int>(table.size()) < config.min_inliers) break;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int i : table) mean += cloud.points[i];
+      mean /= static_cast<double>(table.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (int i : table) cov += (cloud.points[i] - mean) * (cloud.points[i] - mean).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      Eigen::Vector3d n2 = eig.eigenvectors().col(0);
+      if (n2.dot(config.up) < 0) n2 = -n2;
+      out.n = n2;
+      out.d = -n2.dot(mean);
+      seeds.clear();
+      for (int i = 0; i < cloud.size(); ++i) {
+        h[i] = out.n.dot(cloud.points[i]) + out.d;
+        if (h[i] > config.min_height && (config.max_height <= 0 || h[i] < config.max_height)) seeds.push_back(i);
+      }
+      if (seeds.empty()) break;  // keep the first pass's footprint
+    }
+    e1 = out.n.unitOrthogonal();
+    e2 = out.n.cross(e1);
+    // The counted seeds (enough seed neighbours), then their clusters (single linkage within
+    // footprint_cluster_distance), one hull per cluster: the table between two separate parts stays table.
+    std::vector<std::vector<Eigen::Vector2d>> new_hulls;
     PointCloud seed_cloud = Select(cloud, seeds);
     seed_cloud.normals.clear();
     const PclCloud::Ptr pcl_seeds = ToPcl(seed_cloud);
@@ -399,28 +437,44 @@ SupportSegmentation SegmentFromSupport(const PointCloud& cloud, const SupportSeg
           }
         }
       }
-      hulls.push_back(ConvexHull2d(std::move(cluster)));
+      new_hulls.push_back(ConvexHull2d(std::move(cluster)));
     }
-  }
-  DISHLOAD_THROW_UNLESS(!hulls.empty(),
-                        "SegmentFromSupport: no object footprint: none of the "
-                            << seeds.size() << " points more than " << config.min_height << " m above the plane has "
-                            << config.footprint_min_neighbors << " others within " << config.footprint_radius << " m");
-  for (const std::vector<Eigen::Vector2d>& hull : hulls) {
-    out.footprint_hulls.emplace_back();
-    for (const Eigen::Vector2d& q : hull) out.footprint_hulls.back().push_back(p_origin + q.x() * e1 + q.y() * e2);
-  }
-  const auto in_footprint = [&](const Eigen::Vector2d& q) {
+    if (pass == 0) {
+      DISHLOAD_THROW_UNLESS(!new_hulls.empty(),
+                            "SegmentFromSupport: no object footprint: none of the "
+                                << seeds.size() << " points more than " << config.min_height
+                                << " m above the plane has " << config.footprint_min_neighbors << " others within "
+                                << config.footprint_radius << " m");
+    } else if (new_hulls.empty()) {
+      break;
+    }
+    hulls = std::move(new_hulls);
+    out.footprint_hulls.clear();
+    const Eigen::Vector3d p_origin = -out.d * out.n;
     for (const std::vector<Eigen::Vector2d>& hull : hulls) {
-      if (InDilatedHull(hull, q, config.footprint_margin)) return true;
+      out.footprint_hulls.emplace_back();
+      for (const Eigen::Vector2d& q : hull) out.footprint_hulls.back().push_back(p_origin + q.x() * e1 + q.y() * e2);
     }
-    return false;
-  };
+  }
+  // A low point in the footprint must also lie on a raised patch: the mean height of the cloud's points
+  // within footprint_radius of it above footprint_min_mean_height (the table seen under an overhang, e.g. a
+  // bowl's rim, is inside the footprint but its local mean is ~0).
+  pcl::KdTreeFLANN<pcl::PointXYZ> all_tree;
+  const PclCloud::Ptr pcl_all = ToPcl(cloud);
+  all_tree.setInputCloud(pcl_all);
+  std::vector<int> nn;
+  std::vector<float> nn_d2;
   for (int i = 0; i < cloud.size(); ++i) {
     if (h[i] < -config.footprint_below || (config.max_height > 0 && h[i] >= config.max_height)) continue;
     if (!in_footprint(in_plane(cloud.points[i]))) continue;
+    if (h[i] <= config.min_height) {
+      all_tree.radiusSearch(pcl_all->points[i], static_cast<float>(config.footprint_radius), nn, nn_d2);
+      double sum = 0;
+      for (int j : nn) sum += h[j];
+      if (nn.empty() || !(sum / static_cast<double>(nn.size()) > config.footprint_min_mean_height)) continue;
+      out.footprint_indices.push_back(i);
+    }
     out.object_indices.push_back(i);
-    if (h[i] <= config.min_height) out.footprint_indices.push_back(i);
   }
   out.object = Select(cloud, out.object_indices);
   return out;

@@ -360,10 +360,11 @@ TEST_CASE("segmentation: the footprint rule keeps a plate's floor and drops the 
     for (int l : scan.label) ++total[l];
     for (int i : s.object_indices) ++kept[scan.label[i]];
     CAPTURE(total[0], total[1], total[2], kept[0], kept[1], kept[2], s.footprint_indices.size());
-    // The floor (below 3 sigma, so mostly lost by the height rule) and the rim are kept. With the true
-    // plane only floor points more than 3.5 sigma below their mean (6 + 8 mm) would go (2.3e-4); RANSAC's
-    // plane at this noise can be tilted by up to 2 deg (seed 3: 21 floor points lost), hence 2 %.
-    CHECK(kept[1] >= total[1] * 98 / 100);
+    // The floor (below 3 sigma, so mostly lost by the height rule) and the rim are kept. Floor points go
+    // when more than 3.5 sigma below their mean (6 + 8 mm; 2.3e-4) or where the noisy mean height of
+    // their 12 mm neighbourhood falls under footprint_min_mean_height (3 mm): measured 2.6-2.9 % over
+    // seeds 1-3.
+    CHECK(kept[1] >= total[1] * 96 / 100);
     CHECK(kept[2] >= total[2] * 99 / 100);
     // No table point outside the dilated true footprint is kept: the hull of the seeds lies within the plate
     // (isolated noise above 3 sigma on the table has no neighbours and does not count).
@@ -419,11 +420,47 @@ TEST_CASE("segmentation: points below the plane inside the footprint and far out
   int plate_kept = 0, plate = 0;
   for (int i = 0; i < n0; ++i) plate += scan.label[i] != 0;
   for (int i : s.object_indices) plate_kept += i < n0 && scan.label[i] != 0;
-  CHECK(plate_kept >= plate - 6);
+  CHECK(plate_kept >= plate * 98 / 100);  // measured 2796 of 2826
   REQUIRE(!s.footprint_hulls.empty());
   for (const std::vector<Vector3d>& hull : s.footprint_hulls) {
     for (const Vector3d& p : hull) CHECK(RadiusFromCentre(p) <= PlateScan::kPlateR + 1e-3);
   }
+}
+
+TEST_CASE("segmentation: the table seen under an overhang is dropped", "[perception]") {
+  // A bowl-like overhang: a flat ring 40 mm up (r 60-120 mm) on a 60 mm foot, and the table under the
+  // ring seen obliquely (r 64-120 mm, z = 0): inside the footprint but on a patch of mean height ~0.
+  const double sigma = 0.004;
+  Pcg32 rng(4);
+  PointCloud cloud;
+  std::vector<int> label;  // 0 table outside, 1 ring, 2 foot's top, 3 table under the ring
+  for (int i = -50; i < 50; ++i) {
+    for (int j = -50; j < 50; ++j) {
+      const Vector3d q(0.004 * i + 0.001, 0.004 * j + 0.001, 0.0);
+      const double r = q.norm();
+      const auto add = [&](double z, int l) {
+        cloud.points.push_back(q + Vector3d(0, 0, z + rng.Normal(0.0, sigma)));
+        label.push_back(l);
+      };
+      if (r < 0.06) {
+        add(0.04, 2);
+      } else if (r < 0.12) {
+        add(0.04, 1);
+        if (r > 0.064 + 0.012) add(0.0, 3);  // (table within 12 mm of the foot's wall is left out)
+      } else {
+        add(0.0, 0);
+      }
+    }
+  }
+  const SupportSegmentation s = SegmentFromSupport(cloud, PlateConfig(sigma));
+  std::vector<int> total(4, 0), kept(4, 0);
+  for (int l : label) ++total[l];
+  for (int i : s.object_indices) ++kept[label[i]];
+  CAPTURE(total[0], total[1], total[2], total[3], kept[0], kept[1], kept[2], kept[3]);
+  CHECK(kept[1] >= total[1] * 99 / 100);
+  CHECK(kept[2] >= total[2] * 99 / 100);
+  CHECK(kept[3] <= total[3] / 20);  // the hull alone would keep them all; measured 42 of 1689
+  CHECK(kept[0] <= total[0] / 50);
 }
 
 TEST_CASE("segmentation: no object on the plane", "[perception]") {

@@ -100,9 +100,13 @@ struct SupportSegmentationConfig {
   /// other seeds within footprint_radius (m, > 0; isolated noise above the table does not count) are
   /// clustered (single linkage, footprint_cluster_distance m, > 0); the object's footprint is the union of
   /// the clusters' 2D convex hulls of their projections onto the plane, dilated by footprint_margin (m).
-  /// A point whose projection lies in the footprint and with -footprint_below <= h (m, >= 0; about 2 sigma)
-  /// (and h < max_height if set) is object, however close to the plane: the table under an object is hidden
-  /// by it, so low points there are the object's floor or base (an upright plate's floor is 6 mm high).
+  /// With the footprint, the plane (n, d) is refitted (twice, least squares) to its inliers outside it
+  /// (the object's low parts bias RANSAC's plane), and the heights below are measured from that plane.
+  /// A point whose projection lies in the footprint, with -footprint_below <= h (m, >= 0; about 2 sigma)
+  /// (and h < max_height if set) and, if h <= min_height, whose neighbours within footprint_radius have a
+  /// mean height above footprint_min_mean_height (m; half a plate floor's 6 mm by default) is object,
+  /// however close to the plane: the noise of one point hides a 6 mm floor, the mean of ~20 does not, and
+  /// the table seen inside the footprint (under a bowl's overhanging rim) has a mean height of ~0.
   /// Points outside the footprint are not object, seeds included (isolated noise). The table between the
   /// clusters stays table, but a concave part's hull takes the visible table in its concavity (e.g. between
   /// a mug's handle and body, a few points). footprint_margin < 0: the height rule alone.
@@ -111,6 +115,7 @@ struct SupportSegmentationConfig {
   double footprint_radius = 0.012;
   int footprint_min_neighbors = 4;  ///< >= 0
   double footprint_cluster_distance = 0.02;
+  double footprint_min_mean_height = 0.003;
 };
 
 struct SupportSegmentation {
