@@ -20,7 +20,8 @@
 // through the item (view 0 is the 1-view scan). Our matcher gets the points with their normals (match.h,
 // default MatchConfig). Each view: voxel 4 mm, statistical outlier removal,
 // normals toward its sensor; the views merged (4 mm), the table plane segmented (SegmentFromSupport:
-// inliers within max(2 mm, 2.5 sigma), object points more than max(3 mm, 3 sigma) above it, sigma the
+// inliers within max(2 mm, 2.5 sigma), seeds more than max(3 mm, 3 sigma) above it, and by the footprint
+// rule the lower points inside the seeds' footprint down to max(2 mm, 2 sigma) below it, sigma the
 // sensor's noise at the item's range, which a robot knows), outliers removed again. Level sets (2 mm) are cached in
 // ./bench_match_cache (run from the build tree, shared with bench_match).
 //
@@ -253,8 +254,9 @@ int EnvInt(const char* name, int fallback) {
 // The object's points in W from views_S[k] (sensor frame) placed by X_WS[k]: per view a kVoxel
 // downsample, statistical outlier removal and normals toward its sensor; the views merged (kVoxel), the table
 // plane segmented and outliers removed again. `sigma`: the sensor's depth noise at the item's range; the
-// plane's RANSAC inliers are within max(2 mm, 2.5 sigma) of it, the object is every point more than
-// max(3 mm, 3 sigma) above it (a fixed 10-15 mm would cut away the floor of an upright plate, 6 mm high).
+// plane's RANSAC inliers are within max(2 mm, 2.5 sigma) of it, the seeds every point more than
+// max(3 mm, 3 sigma) above it; the footprint rule keeps the lower points inside the seeds' footprint (an
+// upright plate's floor is 6 mm high, under 3 sigma at SwissRanger noise) down to max(2 mm, 2 sigma) below.
 PointCloud SegmentObject(const std::vector<PointCloud>& views_S, const std::vector<Isometry3d>& X_WS,
                          double sigma, bool no_table) {
   PointCloud merged_W;
