@@ -28,6 +28,7 @@ TEST_CASE("scan_object: three views of a dinner plate are registered, segmented 
   CHECK(r.output.find("winner ") != std::string::npos);
   CHECK(r.output.find("margin") != std::string::npos);
   CHECK(r.output.find("lower ones inside their footprint") != std::string::npos);
+  CHECK(r.output.find("winner dinner_plate (correct)") != std::string::npos);  // with the plate's floor kept
   CHECK(r.output.find("pose error vs truth") != std::string::npos);
   for (const char* suffix : {"_view_0.pcd", "_view_1.pcd", "_view_2.pcd", "_merged.pcd", "_object.pcd"}) {
     CAPTURE(suffix);
