@@ -121,7 +121,7 @@ struct SupportSegmentationConfig {
 struct SupportSegmentation {
   Eigen::Vector3d n{Eigen::Vector3d::UnitZ()};  ///< unit plane normal in the cloud's frame, n . up >= 0
   double d{0.0};                                 ///< plane: n . p + d = 0
-  std::vector<int> plane_inliers;                ///< indices into the input, ascending
+  std::vector<int> plane_inliers;                ///< RANSAC's inliers: indices into the input, ascending
   PointCloud object;                             ///< the object's points (normals kept), input order
   std::vector<int> object_indices;               ///< their indices into the input, ascending
   std::vector<int> footprint_indices;            ///< those with h <= min_height (footprint rule), ascending
