@@ -2,7 +2,7 @@
 // the table and match it against the database.
 //
 //   scan_object [--object dinner_plate] [--sensor swissranger] [--views 3] [--step 35] [--pose-error 0.03,5] [--seed S]
-//               [--manifest FILE] [--cache-dir DIR] [--method gicp|icp] --out PREFIX
+//               [--manifest FILE] [--cache-dir DIR] [--method gicp|icp] [--free-space on|off] --out PREFIX
 //
 // The object (from the manifest, its frame O: base centre, z up) stands at the centre of a 0.5 m x 0.5 m
 // table box whose top is z = 0 of W, turned 30 degrees about z. The sensor looks at it from 0.8 m away and
@@ -11,7 +11,8 @@
 // T / sqrt(3) per axis (so the RMS offset is T metres), angle sigma A degrees, from Pcg32(seed). The views
 // are registered (RegisterViews, view 0 the anchor), the table plane is found and the object segmented
 // (SegmentFromSupport with thresholds from the sensor's noise sigma at the aimed range: seeds above 3 sigma,
-// or --min-height, and the footprint rule for the lower points) and the object's points are matched against every manifest object (MatchToDatabase; level sets cached in
+// or --min-height, and the footprint rule for the lower points) and the object's points are matched against every manifest object (MatchToDatabase with
+// the views at their registered poses for the free-space check, unless --free-space off; level sets cached in
 // --cache-dir, default PREFIX_cache). Prints the registration errors against the true poses, the winner,
 // its scale, the pose error against the truth and the margin. Writes PREFIX_view_k.pcd (view k's points
 // in W by its believed pose), PREFIX_merged.pcd and PREFIX_object.pcd (in W).
@@ -59,6 +60,9 @@ int Main(int argc, char** argv) {
                "object seeds: higher than this above the table plane (m; 0: 3 sigma of the sensor's noise at the "
                "aimed range)");
   cl.AddString("cache-dir", "", "level-set cache directory (default PREFIX_cache)");
+  cl.AddString("free-space", "on",
+               "on: rank the fits also by how much of each object the range images saw through (match.h, "
+               "free_space.h); off: the paper's D alone");
   cl.AddString("out", "", "output prefix");
   if (!cl.Parse(argc, argv)) return 0;
   const std::string prefix = cl.GetString("out");
@@ -78,6 +82,10 @@ int Main(int argc, char** argv) {
     reg.method = RegistrationMethod::kGicp;
   } else if (cl.GetString("method") != "icp") {
     throw cli::UsageError("--method must be icp or gicp, got '" + cl.GetString("method") + "'");
+  }
+  const std::string free_space = cl.GetString("free-space");
+  if (free_space != "on" && free_space != "off") {
+    throw cli::UsageError("--free-space must be on or off, got '" + free_space + "'");
   }
   const double ls_voxel = cl.GetDouble("level-set-voxel");
   if (!(ls_voxel > 0 && ls_voxel < 0.1)) throw cli::UsageError("--level-set-voxel must be in (0, 0.1)");
@@ -167,16 +175,25 @@ int Main(int argc, char** argv) {
   ls.padding = 0.02;
   const std::string cache = cl.Given("cache-dir") ? cl.GetString("cache-dir") : prefix + "_cache";
   const std::vector<MatchObject> database = BuildMatchDatabase(cl.GetString("manifest"), cache, ls);
-  const DatabaseMatchResult m = MatchToDatabase(seg.object.points, database);
+  // Free space: the views at their registered poses, margin 3 sigma of the sensor's noise (at least 1 cm).
+  std::vector<FreeSpaceView> free_views;
+  if (free_space == "on") {
+    for (size_t k = 0; k < scans.size(); ++k) free_views.emplace_back(sensor, scans[k], r.X_WS[k]);
+  }
+  MatchConfig match_config;
+  match_config.free_space.margin = std::max(0.01, 3.0 * sigma);
+  PointCloud object_points;
+  object_points.points = seg.object.points;
+  const DatabaseMatchResult m = MatchToDatabase(object_points, database, free_views, match_config);
   const MatchResult& best = m.ranking[0].result;
   // Truth: p_O = X_WO^-1 p_W, scale 1. The estimate maps W into the winner's frame: p_M = s R_MS p_W + p_MS.
   const Eigen::Vector3d p_WO_est = best.R_MS.transpose() * (-best.p_MS) / best.scale;
   const Eigen::Vector3d z_W_est = best.R_MS.transpose() * Eigen::Vector3d::UnitZ();
   const double axis_error = std::acos(std::min(1.0, z_W_est.dot(X_WO.linear().col(2))));
   const double rotation_error = RotationAngle(best.R_MS * X_WO.linear());
-  std::printf("winner %s (%s), scale %.4f, margin %.3f, mean sq residual %.3g m^2\n", m.ranking[0].name.c_str(),
-              m.ranking[0].name == object->name ? "correct" : "WRONG", best.scale, m.margin,
-              best.mean_sq_residual);
+  std::printf("winner %s (%s), scale %.4f, margin %.3f, mean sq residual %.3g m^2, seen through %.1f%%%s\n",
+              m.ranking[0].name.c_str(), m.ranking[0].name == object->name ? "correct" : "WRONG", best.scale, m.margin,
+              best.mean_sq_residual, 100.0 * best.seen_through, free_views.empty() ? " (free space off)" : "");
   std::printf("pose error vs truth: origin %.1f mm, z axis %.2f deg, rotation %.2f deg (about z meaningless "
               "for revolved items)\n",
               (p_WO_est - X_WO.translation()).norm() * 1e3, axis_error / kDeg, rotation_error / kDeg);

@@ -10,7 +10,11 @@
 // segmentation before the footprint rule); BENCH_REGISTER=1: the 3 views are merged by RegisterViews (GICP seeded by believed poses with 30 mm RMS /
 // 5 deg error) instead of by their true poses; BENCH_NOISE_FREE=1 turns the sensors' noise and flying pixels
 // off (a check of the pipeline); BENCH_NO_TABLE=1 scans the item alone (no table, no plane segmentation: the
-// matcher's accuracy without the segmentation's losses); BENCH_VERBOSE=1 prints every scan.
+// matcher's accuracy without the segmentation's losses); BENCH_VERBOSE=1 prints every scan (with the RMS
+// residual of the true item's fit and the winner's); BENCH_FIRST_SCAN=K runs scenes K .. K + scans - 1 (a
+// fresh set for a held-out check); BENCH_ONLY=3,17 runs only those scenes (diagnosis); BENCH_LEVEL_SET_VOXEL
+// (m, default 0.002) the level sets' grid (cached per voxel size). out_dir/rankings.csv holds every item's
+// fit to every scan (mean squared residual and scale), for offline analysis of ranking rules.
 //
 // Scene of scan n (the same for every sensor; the sensor's noise seed is 1 + 1000 k + n for sensor k in the
 // list): Pcg32(1000, n) draws a database item, a scale a in [0.8, 1.2] (the mesh
@@ -72,6 +76,7 @@
 #include "dishload/geometry/mesh_io.h"
 #include "dishload/geometry/mesh_tree.h"
 #include "dishload/geometry/primitives.h"
+#include "dishload/perception/free_space.h"
 #include "dishload/perception/match.h"
 #include "dishload/perception/registration.h"
 #include "dishload/sensor/range_sensor.h"
@@ -246,6 +251,22 @@ MatchResult ToMatchResult(const Matrix4d& T) {
   return r;
 }
 
+double EnvDouble(const char* name, double fallback) {
+  const char* v = std::getenv(name);
+  return v != nullptr && *v != '\0' ? std::atof(v) : fallback;
+}
+
+// "3,17,40" -> {3, 17, 40}; empty -> {}.
+std::vector<int> ParseIndexList(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(std::atoi(item.c_str()));
+  }
+  return out;
+}
+
 int EnvInt(const char* name, int fallback) {
   const char* v = std::getenv(name);
   return v ? std::atoi(v) : fallback;
@@ -298,6 +319,7 @@ struct Outcome {
   int winner{-1};
   Errors e{};
   double object_ms{0.0}, database_ms{0.0};
+  double true_rms_mm{0.0}, winner_rms_mm{0.0};  // sqrt(mean_sq_residual) of the true item's and the winner's fit
 };
 
 struct Stats {
@@ -357,6 +379,9 @@ int main(int argc, char** argv) {
   const int num_scans = argc > 1 ? std::atoi(argv[1]) : 100;
   const std::string out_dir = argc > 2 ? argv[2] : "match_sensor_scans";
   const int baseline_scans = EnvInt("BENCH_BASELINE_SCANS", 10);
+  const int first_scan = EnvInt("BENCH_FIRST_SCAN", 0);
+  const bool free_space = EnvInt("BENCH_FREE_SPACE", 1) != 0;
+  const double free_space_weight = EnvDouble("BENCH_FREE_SPACE_WEIGHT", -1.0);  // < 0: MatchConfig's default  // scenes first_scan .. first_scan + scans - 1
   const bool register_views = EnvInt("BENCH_REGISTER", 0) != 0;
   const bool noise_free = EnvInt("BENCH_NOISE_FREE", 0) != 0;
   const bool no_table = EnvInt("BENCH_NO_TABLE", 0) != 0;
@@ -368,10 +393,14 @@ int main(int argc, char** argv) {
 
   const std::string manifest = std::string(DISHLOAD_SOURCE_DIR) + "/assets/objects/manifest.csv";
   dishload::LevelSetConfig ls;
-  ls.voxel_size = 0.002;
+  ls.voxel_size = EnvDouble("BENCH_LEVEL_SET_VOXEL", 0.002);
   ls.padding = 0.02;
+  const std::string cache_dir =
+      ls.voxel_size == 0.002 ? std::string("bench_match_cache")
+                             : "bench_match_cache_" + std::to_string(static_cast<int>(std::lround(ls.voxel_size * 1e5))) + "e-5";
+  const std::vector<int> only = ParseIndexList(std::getenv("BENCH_ONLY") ? std::getenv("BENCH_ONLY") : "");
   const double t_db0 = dishload::bench::NowSeconds();
-  const auto database = dishload::BuildMatchDatabase(manifest, "bench_match_cache", ls);
+  const auto database = dishload::BuildMatchDatabase(manifest, cache_dir, ls);
   const double t_db = dishload::bench::NowSeconds() - t_db0;
   const auto objects = dishload::LoadManifest(manifest);
   const int num_items = static_cast<int>(objects.size());
@@ -417,6 +446,10 @@ int main(int argc, char** argv) {
            "ours_winner,ours_rot_deg,ours_trans_mm,ours_scale_pct,ours_object_ms,ours_database_ms,"
            "pcl_winner,pcl_rot_deg,pcl_trans_mm,pcl_scale_pct,pcl_object_ms,pcl_database_ms\n";
   truth.precision(17);
+  // Every item's fit to every scan: the whole ranking, for offline analysis of ranking rules.
+  std::ofstream rankings(out_dir + "/rankings.csv");
+  rankings << "sensor,views,n,item,object,mean_sq_residual,scale,seen_through,score\n";
+  rankings.precision(17);
 
   const auto table_tree = std::make_shared<const dishload::MeshTree>(
       dishload::MeshTree::Build(dishload::MakeBox({0.4, 0.4, 0.05})));
@@ -427,10 +460,12 @@ int main(int argc, char** argv) {
   json.Add("views_merged_by", register_views ? "RegisterViews_gicp" : "true_poses");
   json.Add("noise_free", noise_free ? 1 : 0);
   json.Add("no_table", no_table ? 1 : 0);
+  json.Add("free_space", free_space ? 1 : 0);
+  json.Add("free_space_weight", free_space_weight >= 0.0 ? free_space_weight : config.free_space_weight);
   json.Add("database_load_s", t_db);
-  std::printf("database: %d items, level sets at 2 mm, loaded/built in %.2f s; %d scans per sensor, PCL baseline "
+  std::printf("database: %d items, level sets at %.1f mm, loaded/built in %.2f s; %d scans per sensor, PCL baseline "
               "on the first %d; views merged by %s\n",
-              num_items, t_db, num_scans, baseline_scans, register_views ? "RegisterViews (GICP)" : "true poses");
+              num_items, ls.voxel_size * 1e3, t_db, num_scans, baseline_scans, register_views ? "RegisterViews (GICP)" : "true poses");
   struct Row3 {
     std::string sensor;
     int views;
@@ -442,7 +477,8 @@ int main(int argc, char** argv) {
   for (size_t si = 0; si < sensors.size(); ++si) {
     const dishload::RangeSensorConfig preset = dishload::RangeSensorPreset(sensors[si]);
     Row3 r1{sensors[si], 1, {}, {}, {}}, r3{sensors[si], 3, {}, {}, {}};
-    for (int n = 0; n < num_scans; ++n) {
+    for (int n = first_scan; n < first_scan + num_scans; ++n) {
+      if (!only.empty() && std::find(only.begin(), only.end(), n) == only.end()) continue;
       dishload::Pcg32 rng(1000, static_cast<std::uint64_t>(n));  // the same scenes for every sensor
       const int item = static_cast<int>(rng.Below(static_cast<std::uint32_t>(num_items)));
       const double a = rng.Uniform(0.8, 1.2);
@@ -509,18 +545,33 @@ int main(int argc, char** argv) {
         const std::string file =
             out_dir + "/scans/" + sensors[si] + "_v" + std::to_string(views) + "_" + std::to_string(n) + ".xyz";
         if (!object.empty()) dishload::SavePointCloud(file, object);
-        const bool baseline = n < baseline_scans;
+        const bool baseline = n - first_scan < baseline_scans;
         Outcome ours, pcl;
         Moments moments;
         if (object.size() >= 30) {
           moments = CalcMoments(object.points);
+          // The views this scan came from, for the free-space check (margin: 3 sigma of the sensor's noise).
+          std::vector<dishload::FreeSpaceView> free_views;
+          if (free_space) {
+            for (int k = 0; k < views; ++k) free_views.emplace_back(sensor, scans[k], X_WS_used[static_cast<size_t>(k)]);
+          }
+          dishload::MatchConfig match_config = config;
+          match_config.free_space.margin = std::max(0.01, 3.0 * sensor_config.CalcNoiseStd(dist));
+          if (free_space_weight >= 0.0) match_config.free_space_weight = free_space_weight;
           const double t0 = dishload::bench::NowSeconds();
-          const MatchResult own = dishload::MatchToObject(object, database[item].psi, database[item].shape, config);
+          const MatchResult own = dishload::MatchToObject(object, database[item], free_views, match_config);
           const double t1 = dishload::bench::NowSeconds();
-          const auto ranked = dishload::MatchToDatabase(object, database, config);
+          const auto ranked = dishload::MatchToDatabase(object, database, free_views, match_config);
           const double t2 = dishload::bench::NowSeconds();
           ours = {true, ranked.winner, PoseErrors(own, a, X_WO.linear(), X_WO.translation(), revolved[item]),
                   (t1 - t0) * 1e3, (t2 - t1) * 1e3};
+          for (const auto& m : ranked.ranking) {
+            rankings << sensors[si] << "," << views << "," << n << "," << item << "," << m.object << ","
+                     << m.result.mean_sq_residual << "," << m.result.scale << "," << m.result.seen_through << ","
+                     << m.result.score << "\n";
+            if (m.object == item) ours.true_rms_mm = std::sqrt(m.result.mean_sq_residual) * 1e3;
+            if (m.object == ranked.winner) ours.winner_rms_mm = std::sqrt(m.result.mean_sq_residual) * 1e3;
+          }
           if (baseline) {
             const std::vector<Vector3d> fine = dishload::VoxelDownsample(object, config.fine_voxel).points;
             const std::vector<Vector3d> coarse = dishload::VoxelDownsample(object, config.coarse_voxel).points;
@@ -555,10 +606,10 @@ int main(int argc, char** argv) {
           r.pcl.Add(pcl, item);
         }
         if (verbose) {
-          std::printf("  %-11s v%d #%-3d %-20s a %.3f %s pts %5d -> %-20s rot %6.2f trn %6.2f scl %5.2f%% %6.1f ms%s\n",
+          std::printf("  %-11s v%d #%-3d %-20s a %.3f %s pts %5d -> %-20s rot %6.2f trn %6.2f scl %5.2f%% %6.1f ms rms %.3f/%.3f mm%s\n",
                       sensors[si].c_str(), views, n, objects[item].name.c_str(), a, flip ? "down" : "up  ",
                       object.size(), ours.winner >= 0 ? objects[ours.winner].name.c_str() : "-", ours.e.rotation_deg,
-                      ours.e.translation_mm, ours.e.scale_pct, ours.database_ms,
+                      ours.e.translation_mm, ours.e.scale_pct, ours.database_ms, ours.true_rms_mm, ours.winner_rms_mm,
                       pcl.ran ? (" | pcl -> " + (pcl.winner >= 0 ? objects[pcl.winner].name : std::string("-"))).c_str()
                               : "");
         }

@@ -44,6 +44,8 @@ void CheckConfig(const MatchConfig& c) {
                                                             << c.num_refine << ", iterations = "
                                                             << c.coarse_iterations << "/" << c.fine_iterations
                                                             << "/" << c.full_iterations);
+  DISHLOAD_THROW_UNLESS(std::isfinite(c.free_space_weight) && c.free_space_weight >= 0.0,
+                        "free_space_weight must be >= 0, got " << c.free_space_weight);
   DISHLOAD_THROW_UNLESS(std::isfinite(c.tolerance) && c.tolerance >= 0.0,
                         "tolerance must be >= 0, got " << c.tolerance);
 }
@@ -297,11 +299,32 @@ MatchResult Evaluate(const PreparedScan& scan, const LevelSetField& psi, const P
   const double n = static_cast<double>(scan.full.size());
   out.mean_sq_residual = sum_sq / n;
   out.robust_cost = sum_huber / n;
+  out.score = out.mean_sq_residual;
   return out;
 }
 
+// Free space of a fit: the object's samples in M mapped into S by the inverse of p_M = s R (p_S - c) + t.
+struct FreeSpaceInput {
+  const std::vector<Vector3d>* surface_M{nullptr};
+  const std::vector<FreeSpaceView>* views{nullptr};
+  bool active() const { return surface_M != nullptr && views != nullptr && !views->empty(); }
+};
+
+// `stride` > 1 takes every stride-th sample (the coarse stage's quick look).
+double SeenThrough(const PreparedScan& scan, const Pose& pose, const FreeSpaceInput& fs, const MatchConfig& config,
+                   size_t stride = 1) {
+  const double s = std::exp(pose.log_scale);
+  const Matrix3d R_SM = pose.R.transpose();
+  std::vector<Vector3d> p_S;
+  p_S.reserve(fs.surface_M->size() / stride + 1);
+  for (size_t i = 0; i < fs.surface_M->size(); i += stride) {
+    p_S.push_back(R_SM * ((*fs.surface_M)[i] - pose.t) / s + scan.centroid);
+  }
+  return CalcSeenThroughFraction(p_S, *fs.views, config.free_space);
+}
+
 MatchResult MatchPrepared(const PreparedScan& scan, const LevelSetField& psi, const LevelSetShape& shape,
-                          const MatchConfig& config) {
+                          const MatchConfig& config, const FreeSpaceInput& fs = {}) {
   const double lo = std::log(config.scale_min), hi = std::log(config.scale_max);
   const double s0 = std::clamp(shape.rms_radius / scan.rms_radius, config.scale_min, config.scale_max);
 
@@ -320,6 +343,10 @@ MatchResult MatchPrepared(const PreparedScan& scan, const LevelSetField& psi, co
     start.R = R;
     start.t = shape.centroid_M;
     coarse.push_back(RunLm(scan.coarse, psi, start, config.coarse_iterations, lo, hi, config));
+  }
+  // With views, the coarse results compete on cost (1 + w f) too, f from every 4th surface sample.
+  if (fs.active() && config.free_space_weight > 0.0) {
+    for (StageResult& c : coarse) c.cost *= 1.0 + config.free_space_weight * SeenThrough(scan, c.pose, fs, config, 4);
   }
   // Stable sort: ties keep start order, so the choice is deterministic.
   std::vector<int> order(coarse.size());
@@ -346,6 +373,10 @@ MatchResult MatchPrepared(const PreparedScan& scan, const LevelSetField& psi, co
   int best_iterations = 0;
   for (int i : chosen) {
     StageResult fine = RunLm(scan.fine, psi, coarse[i].pose, config.fine_iterations, lo, hi, config);
+    // With views, the refined starts compete on cost (1 + w f): a fit through seen free space loses.
+    if (fs.active() && config.free_space_weight > 0.0) {
+      fine.cost *= 1.0 + config.free_space_weight * SeenThrough(scan, fine.pose, fs, config);
+    }
     if (fine.cost < best.cost) {
       best = fine;
       best_iterations = coarse[i].iterations + fine.iterations;
@@ -360,6 +391,10 @@ MatchResult MatchPrepared(const PreparedScan& scan, const LevelSetField& psi, co
   MatchResult out = Evaluate(scan, psi, best.pose, config);
   out.iterations = best_iterations;
   out.converged = best.converged;
+  if (fs.active()) {
+    out.seen_through = SeenThrough(scan, best.pose, fs, config);
+    out.score = out.mean_sq_residual * (1.0 + config.free_space_weight * out.seen_through);
+  }
   return out;
 }
 
@@ -433,12 +468,15 @@ MatchResult EvaluateMatch(const std::vector<Vector3d>& p_S, const LevelSetField&
   }
   out.mean_sq_residual = sum_sq / static_cast<double>(p_S.size());
   out.robust_cost = sum_huber / static_cast<double>(p_S.size());
+  out.score = out.mean_sq_residual;
+  out.seen_through = 0.0;
   return out;
 }
 
 MatchObject MakeMatchObject(std::string name, LevelSetField psi) {
   LevelSetShape shape = CalcLevelSetShape(psi);
-  return MatchObject{std::move(name), std::move(psi), shape};
+  std::vector<Vector3d> surface_M = CalcLevelSetSurfaceSamples(psi, 0.004);
+  return MatchObject{std::move(name), std::move(psi), shape, std::move(surface_M)};
 }
 
 std::vector<MatchObject> BuildMatchDatabase(const std::string& manifest_path, const std::string& cache_dir,
@@ -466,7 +504,25 @@ DatabaseMatchResult MatchToDatabase(const std::vector<Vector3d>& p_S, const std:
 
 DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<MatchObject>& database,
                                     const MatchConfig& config) {
+  return MatchToDatabase(scan_S, database, std::vector<FreeSpaceView>{}, config);
+}
+
+MatchResult MatchToObject(const PointCloud& scan_S, const MatchObject& object, const std::vector<FreeSpaceView>& views,
+                          const MatchConfig& config) {
   CheckConfig(config);
+  DISHLOAD_THROW_UNLESS(views.empty() || !object.surface_M.empty(),
+                        "object '" << object.name << "' has no surface samples for the free-space check");
+  const PreparedScan scan = PrepareScan(scan_S, config);
+  return MatchPrepared(scan, object.psi, object.shape, config, FreeSpaceInput{&object.surface_M, &views});
+}
+
+DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<MatchObject>& database,
+                                    const std::vector<FreeSpaceView>& views, const MatchConfig& config) {
+  CheckConfig(config);
+  for (const MatchObject& object : database) {
+    DISHLOAD_THROW_UNLESS(views.empty() || !object.surface_M.empty(),
+                          "object '" << object.name << "' has no surface samples for the free-space check");
+  }
   DISHLOAD_THROW_UNLESS(!database.empty(), "MatchToDatabase needs a non-empty database");
   const PreparedScan scan = PrepareScan(scan_S, config);
   const int n = static_cast<int>(database.size());
@@ -477,8 +533,9 @@ DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<
 #pragma omp parallel for schedule(dynamic, 1)
   for (int i = 0; i < n; ++i) {
     try {
-      results[static_cast<size_t>(i)] = MatchPrepared(scan, database[static_cast<size_t>(i)].psi,
-                                                      database[static_cast<size_t>(i)].shape, config);
+      const MatchObject& object = database[static_cast<size_t>(i)];
+      results[static_cast<size_t>(i)] =
+          MatchPrepared(scan, object.psi, object.shape, config, FreeSpaceInput{&object.surface_M, &views});
     } catch (const std::exception& e) {
       errors[static_cast<size_t>(i)] = e.what();
     }
@@ -493,11 +550,11 @@ DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<
     out.ranking.push_back(DatabaseMatch{i, database[static_cast<size_t>(i)].name, results[static_cast<size_t>(i)]});
   }
   std::stable_sort(out.ranking.begin(), out.ranking.end(), [](const DatabaseMatch& a, const DatabaseMatch& b) {
-    return a.result.mean_sq_residual < b.result.mean_sq_residual;
+    return a.result.score < b.result.score;
   });
   out.winner = out.ranking[0].object;
   if (n > 1) {
-    const double best = out.ranking[0].result.mean_sq_residual, second = out.ranking[1].result.mean_sq_residual;
+    const double best = out.ranking[0].result.score, second = out.ranking[1].result.score;
     out.margin = second > 0.0 ? (second - best) / second : 0.0;
   }
   return out;

@@ -56,6 +56,24 @@ Eigen::Vector3d RangeSensor::CalcPixelRay(int u, int v) const {
   return {x, (v + 0.5 - k.cy) / k.fy, 1.0};
 }
 
+bool RangeSensor::ProjectToPixel(const Eigen::Vector3d& p_SQ, int* u, int* v) const {
+  if (!(p_SQ.z() > 0.0)) return false;
+  const PinholeIntrinsics& k = intrinsics_;
+  double x = p_SQ.x() / p_SQ.z(), row = 0.0;
+  if (config_.kind == RangeSensorKind::kLaserLine) {
+    const double phi = std::atan2(p_SQ.y(), p_SQ.z());
+    row = phi * k.height / (config_.vfov_deg * M_PI / 180.0) + 0.5 * k.height;
+    x *= std::cos(phi);
+  } else {
+    row = k.fy * p_SQ.y() / p_SQ.z() + k.cy;
+  }
+  const double col = k.fx * x + k.cx;
+  if (!(col >= 0.0 && col < k.width && row >= 0.0 && row < k.height)) return false;
+  *u = static_cast<int>(col);
+  *v = static_cast<int>(row);
+  return true;
+}
+
 RangeScan RangeSensor::Scan(const std::vector<SceneMesh>& scene, const Eigen::Isometry3d& X_WS, int view,
                             int num_threads) const {
   CheckPose(X_WS, "sensor pose X_WS");

@@ -30,6 +30,8 @@ TEST_CASE("scan_object: three views of a dinner plate are registered, segmented 
   CHECK(r.output.find("lower ones inside their footprint") != std::string::npos);
   CHECK(r.output.find("winner dinner_plate (correct)") != std::string::npos);  // with the plate's floor kept
   CHECK(r.output.find("pose error vs truth") != std::string::npos);
+  CHECK(r.output.find("seen through") != std::string::npos);
+  CHECK(r.output.find("(free space off)") == std::string::npos);
   for (const char* suffix : {"_view_0.pcd", "_view_1.pcd", "_view_2.pcd", "_merged.pcd", "_object.pcd"}) {
     CAPTURE(suffix);
     REQUIRE(fs::exists(prefix + suffix));
@@ -56,6 +58,7 @@ TEST_CASE("scan_object: bad files exit 1, bad usage 2, with a message", "[apps][
       {"--pose-error a,5" + out, 2, "needs a finite number, got 'a'"},
       {"--sensor kinect" + out, 2, "--sensor"},
       {"--method ndt" + out, 2, "--method"},
+      {"--free-space maybe" + out, 2, "--free-space must be on or off"},
       {"--views 3", 2, "--out is required"},
       {"--bogus 1" + out, 2, "bogus"},
   };

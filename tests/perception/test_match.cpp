@@ -1,10 +1,12 @@
 // Database matching (paper IV.A): pose recovery from synthetic partial scans (scale, rotation modulo the
 // symmetry of revolved items, translation), identification among the whole kitchen database, the residual
-// at the true pose against perturbed poses, thread-count independence and bad input.
+// at the true pose against perturbed poses, thread-count independence, free space with the range images and
+// bad input.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,8 +22,10 @@
 #include "dishload/geometry/level_set.h"
 #include "dishload/geometry/mesh_io.h"
 #include "dishload/geometry/mesh_tree.h"
+#include "dishload/geometry/primitives.h"
 #include "dishload/perception/match.h"
 #include "dishload/perception/synthetic_scan.h"
+#include "dishload/sensor/range_sensor.h"
 
 using dishload::MatchConfig;
 using dishload::MatchObject;
@@ -420,4 +424,67 @@ TEST_CASE("match: synthetic scans keep only visible, noisy surface points", "[pe
   sc.occlusion = false;
   CHECK(dishload::SimulatePartialScan(tree, {eye}, sc).size() > a.size());  // the inside of the mug is occluded
   CHECK_THROWS_AS(dishload::SimulatePartialScan(tree, {}, sc), dishload::InvalidInput);
+}
+
+// Free space (match.h): an upside-down tumbler ray cast from 3 views on a table. The tapered mug is the
+// tumbler's near neighbour with a handle; with the views, every fit that puts the handle where the sensor
+// saw the table is charged, and the tumbler wins with a fit that the views do not contradict.
+TEST_CASE("match: with the range images, free space rejects a handle where the sensor saw the table",
+          "[perception][match]") {
+  const Kitchen& k = GetKitchen();
+  const int tumbler = ItemIndex("tumbler"), mug = ItemIndex("mug_tapered");
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.linear() = Eigen::AngleAxisd(M_PI, Vector3d::UnitX()).toRotationMatrix();
+  X_WO.translation() = Vector3d(0.0, 0.0, 0.100);  // the tumbler is 10 cm tall: its rim stands on z = 0
+  std::vector<dishload::SceneMesh> scene(2);
+  scene[0].tree = std::make_shared<const dishload::MeshTree>(dishload::MeshTree::Build(dishload::MakeBox({0.5, 0.5, 0.05})));
+  scene[0].X_WM.translation() = Vector3d(0.0, 0.0, -0.025);
+  scene[1].tree = std::make_shared<const dishload::MeshTree>(
+      dishload::MeshTree::Build(dishload::LoadMesh(k.objects[static_cast<size_t>(tumbler)].mesh_path)));
+  scene[1].X_WM = X_WO;
+  const Vector3d middle(0.0, 0.0, 0.05);
+  const std::vector<Eigen::Isometry3d> X_WS = dishload::CalcTurntablePoses(
+      dishload::CalcLookAtPose(middle + Vector3d(0.5, 0.0, 0.5), middle), middle, {0.0, M_PI / 4.0, M_PI / 2.0});
+  const dishload::RangeSensor sensor(dishload::RangeSensorPreset("swissranger").WithoutNoise());
+  const std::vector<dishload::RangeScan> scans = sensor.ScanViews(scene, X_WS, 2);
+  dishload::PointCloud object;
+  for (const dishload::RangeScan& s : scans) {
+    for (const Vector3d& p : s.CalcValidCloud().points) {
+      if (p.z() > 0.002) object.points.push_back(p);  // the table's top is z = 0
+    }
+  }
+  REQUIRE(object.size() > 300);
+  std::vector<dishload::FreeSpaceView> views;
+  for (const dishload::RangeScan& s : scans) views.emplace_back(sensor, s);
+  const std::vector<MatchObject> pair{k.database[static_cast<size_t>(tumbler)], k.database[static_cast<size_t>(mug)]};
+  const auto with = dishload::MatchToDatabase(object, pair, views);
+  CHECK(with.winner == 0);
+  const MatchResult& own = with.ranking[0].object == 0 ? with.ranking[0].result : with.ranking[1].result;
+  const MatchResult& other = with.ranking[0].object == 1 ? with.ranking[0].result : with.ranking[1].result;
+  CHECK(own.seen_through < 0.02);
+  // 3 views over 90 degrees of azimuth leave no place for the handle that all of them miss.
+  CHECK(other.seen_through > 0.02);
+  CHECK(own.score <= other.score);
+  for (const auto& entry : with.ranking) {
+    CHECK(entry.result.score ==
+          Approx(entry.result.mean_sq_residual * (1.0 + MatchConfig{}.free_space_weight * entry.result.seen_through)));
+  }
+  // Without views (or with none) the ranking is the paper's D: score = mean_sq_residual, seen_through 0,
+  // and the empty-views overload gives the same results bit for bit.
+  const auto without = dishload::MatchToDatabase(object, pair);
+  const auto empty = dishload::MatchToDatabase(object, pair, std::vector<dishload::FreeSpaceView>{});
+  for (size_t i = 0; i < without.ranking.size(); ++i) {
+    CHECK(without.ranking[i].result.seen_through == 0.0);
+    CHECK(without.ranking[i].result.score == without.ranking[i].result.mean_sq_residual);
+    CHECK(empty.ranking[i].result.mean_sq_residual == without.ranking[i].result.mean_sq_residual);
+    CHECK(empty.ranking[i].object == without.ranking[i].object);
+  }
+  // An object without surface samples cannot be checked against the views.
+  std::vector<MatchObject> bare = pair;
+  bare[1].surface_M.clear();
+  CHECK_THROWS_AS(dishload::MatchToDatabase(object, bare, views), dishload::InvalidInput);
+  CHECK_NOTHROW(dishload::MatchToDatabase(object, bare));
+  MatchConfig bad;
+  bad.free_space_weight = -1.0;
+  CHECK_THROWS_AS(dishload::MatchToDatabase(object, pair, views, bad), dishload::InvalidInput);
 }

@@ -10,6 +10,7 @@
 
 #include "common/test_util.h"
 #include "dishload/core/error.h"
+#include "dishload/core/random.h"
 #include "dishload/robot/kinematics.h"
 #include "dishload/robot/urdf.h"
 #include "dishload/sensor/range_sensor.h"
@@ -430,4 +431,27 @@ TEST_CASE("range sensor: bad input", "[sensor]") {
   CHECK_THROWS_AS(CalcLookAtPose({1, 2, 3}, {1, 2, 3}), InvalidInput);
   CHECK_THROWS_AS(CalcTurntablePoses(test::LookDown(1.0), {0, 0, 0}, {std::numeric_limits<double>::infinity()}),
                   InvalidInput);
+}
+
+TEST_CASE("range sensor: ProjectToPixel inverts CalcPixelRay", "[sensor]") {
+  Pcg32 rng(41, 3);
+  for (const std::string& name : RangeSensorPresetNames()) {
+    CAPTURE(name);
+    const RangeSensor sensor(RangeSensorPreset(name));
+    const PinholeIntrinsics& k = sensor.intrinsics();
+    for (int trial = 0; trial < 2000; ++trial) {
+      const int u = static_cast<int>(rng.Below(static_cast<std::uint32_t>(k.width)));
+      const int v = static_cast<int>(rng.Below(static_cast<std::uint32_t>(k.height)));
+      const double depth = rng.Uniform(0.1, 5.0);
+      int u2 = -1, v2 = -1;
+      REQUIRE(sensor.ProjectToPixel(sensor.CalcPixelRay(u, v) * depth, &u2, &v2));
+      CHECK(u2 == u);
+      CHECK(v2 == v);
+    }
+    int u = 0, v = 0;
+    CHECK_FALSE(sensor.ProjectToPixel({0.0, 0.0, -1.0}, &u, &v));         // behind the sensor
+    CHECK_FALSE(sensor.ProjectToPixel({0.0, 0.0, 0.0}, &u, &v));          // at its centre
+    CHECK_FALSE(sensor.ProjectToPixel({100.0, 0.0, 1.0}, &u, &v));        // far outside the field of view
+    CHECK_FALSE(sensor.ProjectToPixel({0.0, -100.0, 1.0}, &u, &v));
+  }
 }

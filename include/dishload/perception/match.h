@@ -62,6 +62,15 @@
 /// Making the normal side correction also apply to points pushed right through a wall (outside its far
 /// face) was tried and measured worse (49 against 50 of 50, residuals above sigma^2): not kept.
 ///
+/// ### Free space (an extension of the paper's D; used only when the range images are given)
+/// D cannot see what the scan should have shown. With the views the scan was taken from, a fit is also
+/// charged for the part of the object's surface that lies in space the sensor saw through (free_space.h):
+/// a mug fitted to a tumbler's scan with its handle where the sensor saw the table, a plate fitted upside
+/// down to an upside-down plate so that its rim floats above the seen table. Among the refined starts of
+/// an object the one with the smallest robust cost (1 + w f) goes on to the full scan, and objects are
+/// ranked by score = mean_sq_residual (1 + w f). Measured with bench_match_sensors (SwissRanger, 400
+/// scenes): see BENCHMARKS.md.
+///
 /// ### Known bias (measured with bench_match, 3 views)
 /// Without normals the estimated scale comes out low: by 0.2-0.4% on noise-free scans, ~0.8% (median)
 /// with 1 mm noise, ~2% with 1-3 mm and ~3.5% with 3 mm. The main cause is the thin walls of the kitchen
@@ -82,6 +91,7 @@
 
 #include "dishload/geometry/level_set.h"
 #include "dishload/geometry/point_cloud.h"
+#include "dishload/perception/free_space.h"
 
 namespace dishload {
 
@@ -99,6 +109,11 @@ struct MatchConfig {
   int full_iterations = 15;     ///< on the full scan (>= 0; 0 skips the full-scan stage)
   /// Converged when the relative decrease of the robust cost is below this and the step is tiny.
   double tolerance = 1e-7;
+  /// With views (the overloads that take FreeSpaceView): the weight w of the seen-through fraction f in
+  /// the score, score = mean_sq_residual (1 + w f), by which refined starts are chosen and objects ranked
+  /// (>= 0; 0 ignores free space). See "Free space" above.
+  double free_space_weight = 3.0;
+  FreeSpaceConfig free_space;  ///< the free-space check (free_space.h)
 };
 
 /// One object's best fit to a scan.
@@ -112,6 +127,11 @@ struct MatchResult {
   double D{0.0};            ///< the paper's D = sum psi(s R p_i + t)^2 (object frame, m^2)
   int iterations{0};        ///< LM iterations of the winning start, over all stages
   bool converged{false};    ///< whether the final stage met the tolerance before its iteration limit
+  /// With views: the fraction of the object's surface samples, posed by this fit, that the views saw
+  /// through (free_space.h); 0 without views.
+  double seen_through{0.0};
+  /// The ranking score: mean_sq_residual (1 + free_space_weight seen_through); mean_sq_residual without views.
+  double score{0.0};
   /// Maps a scan point into M: s R_MS p_S + p_MS.
   Eigen::Vector3d ToObject(const Eigen::Vector3d& p_S) const { return scale * (R_MS * p_S) + p_MS; }
 };
@@ -161,9 +181,12 @@ struct MatchObject {
   std::string name;
   LevelSetField psi;
   LevelSetShape shape;
+  /// Points on its surface in M, for free-space checks (CalcLevelSetSurfaceSamples, 4 mm apart); the
+  /// overloads with views need them.
+  std::vector<Eigen::Vector3d> surface_M;
 };
 
-/// Makes a database entry (computes the shape summary).
+/// Makes a database entry (computes the shape summary and the surface samples).
 MatchObject MakeMatchObject(std::string name, LevelSetField psi);
 
 /// Builds the database from a manifest (assets/scene.h): for each object, its mesh is loaded and its
@@ -182,10 +205,10 @@ struct DatabaseMatch {
 
 /// The ranking of every database object for a scan.
 struct DatabaseMatchResult {
-  /// All objects, ascending by result.mean_sq_residual (ties by database index).
+  /// All objects, ascending by result.score (= mean_sq_residual without views; ties by database index).
   std::vector<DatabaseMatch> ranking;
   int winner{-1};  ///< database index of C(Omega) = ranking[0].object
-  /// Relative residual gap to the runner-up: (second - best) / second, in [0, 1]; 1 for a database of one.
+  /// Relative score gap to the runner-up: (second - best) / second, in [0, 1]; 1 for a database of one.
   double margin{1.0};
 };
 
@@ -197,6 +220,14 @@ DatabaseMatchResult MatchToDatabase(const std::vector<Eigen::Vector3d>& p_S,
 /// The same with optional normals (see MatchToObject).
 DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<MatchObject>& database,
                                     const MatchConfig& config = {});
+/// The same with the range images the scan came from (S = W of the views): free space ranks the refined
+/// starts of each object and the objects (see "Free space" above). Throws InvalidInput besides for an
+/// object without surface samples and for the views' errors (CalcSeenThroughFraction).
+DatabaseMatchResult MatchToDatabase(const PointCloud& scan_S, const std::vector<MatchObject>& database,
+                                    const std::vector<FreeSpaceView>& views, const MatchConfig& config = {});
+/// One object with views (as MatchToDatabase with views does for each object).
+MatchResult MatchToObject(const PointCloud& scan_S, const MatchObject& object, const std::vector<FreeSpaceView>& views,
+                          const MatchConfig& config = {});
 /// @}
 
 }  // namespace dishload

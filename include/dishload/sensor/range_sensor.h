@@ -65,6 +65,10 @@ class RangeSensor {
   /// or swept line as sensor_config.h describes.
   Eigen::Vector3d CalcPixelRay(int u, int v) const;
 
+  /// The inverse of CalcPixelRay: the pixel (u, v) whose ray passes through p_SQ (a point in S). False when
+  /// the point is not in front of the sensor (z <= 0) or falls outside the image.
+  bool ProjectToPixel(const Eigen::Vector3d& p_SQ, int* u, int* v) const;
+
   /// Ray casts `scene` from X_WS. `view` selects the noise stream (see sensor_config.h), so repeated views
   /// of one scan sequence have independent noise. `num_threads` OpenMP threads over rows (0: the OpenMP
   /// default); the result is identical for every thread count. Throws InvalidInput for a null tree or a
