@@ -523,6 +523,14 @@ const char* ToString(PlacingPointSet set) {
   return "?";
 }
 
+const char* ToString(CandidateSet set) {
+  switch (set) {
+    case CandidateSet::kAll: return "all";
+    case CandidateSet::kFeasible: return "feasible";
+  }
+  return "?";
+}
+
 namespace {
 
 // PlacingPointSet::kUpperSurface for every point of the cloud the index was built on (by original index).
@@ -565,6 +573,7 @@ std::shared_ptr<const TrainingGenerator> TrainingGenerator::Create(const Scene& 
   DISHLOAD_THROW_UNLESS(!options.yaw_deg.empty(), "training options: at least one yaw is needed");
   for (double y : options.yaw_deg) DISHLOAD_THROW_UNLESS(std::isfinite(y), "training options: yaw " << y);
   DISHLOAD_THROW_UNLESS(!scene.objects.empty(), "training: the scene has no objects");
+  DISHLOAD_THROW_UNLESS(options.max_draws >= 1, "training options: max_draws must be >= 1, got " << options.max_draws);
   ValidateFeatureConfig(options.features);
   std::shared_ptr<TrainingGenerator> g(new TrainingGenerator());
   g->options_ = options;
@@ -635,6 +644,10 @@ std::shared_ptr<const TrainingGenerator> TrainingGenerator::Create(const Scene& 
     cfg << "placing_points = " << ToString(options.placing_points) << ", radius " << Num(options.upper_surface_radius)
         << ", drop " << Num(options.upper_surface_drop) << "\n";
   }
+  if (options.candidates != CandidateSet::kAll) {
+    cfg << "candidates = " << ToString(options.candidates)
+        << " (the same stream redraws point and orientation while the start pose is blocked)\n";
+  }
   const FeatureConfig& fc = options.features;
   cfg << "features = alpha " << Num(fc.alpha) << ", vertical_axis " << fc.vertical_axis << ", empty_cell "
       << ToString(fc.empty_cell) << ", empty_height " << Num(fc.empty_height) << "\n";
@@ -670,8 +683,22 @@ TrainingSample TrainingGenerator::Sample(std::uint64_t seed, std::uint64_t index
   TrainingSample s;
   s.object = static_cast<std::uint32_t>(index % objects_.size());
   Pcg32 rng(SplitMix64(seed ^ SplitMix64(index)), index);
-  s.p_WX = cloud_.points[eligible_[rng.Below(static_cast<std::uint32_t>(eligible_.size()))]];
-  s.orientation = rng.Below(static_cast<std::uint32_t>(options_.yaw_deg.size()));
+  const auto draw = [&] {
+    s.p_WX = cloud_.points[eligible_[rng.Below(static_cast<std::uint32_t>(eligible_.size()))]];
+    s.orientation = rng.Below(static_cast<std::uint32_t>(options_.yaw_deg.size()));
+  };
+  draw();
+  if (options_.candidates == CandidateSet::kAll) return s;
+  const TrainingObject& o = objects_[s.object];
+  while (validator_->IsBlocked(o.object, s.p_WX, o.R_WM[s.orientation])) {
+    DISHLOAD_THROW_UNLESS(s.draws < options_.max_draws,
+                          "training: no feasible start pose for object " << o.name << " in container " << container_
+                              << " after " << s.draws << " draws (max_draws " << options_.max_draws
+                              << ") for example " << index << " of seed " << seed
+                              << ": every draw cut into the container");
+    draw();
+    ++s.draws;
+  }
   return s;
 }
 
@@ -684,6 +711,7 @@ TrainingRow TrainingGenerator::Generate(std::uint64_t seed, std::uint64_t index)
   r.object = s.object;
   r.orientation = s.orientation;
   r.p_WX = s.p_WX;
+  r.draws = s.draws;
   r.q_WM = Eigen::Quaterniond(R_WM);
   const PlacementCandidate candidate{s.p_WX,
                                      ComputeFootprint(o.object.shape->mesh().vertices, R_WM, options_.features)};

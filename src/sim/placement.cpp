@@ -107,6 +107,23 @@ Eigen::Isometry3d PlacementValidator::StartPose(const RigidShape& shape, const E
   return X_WM;
 }
 
+double PlacementValidator::StartPenetration(const PlacementObject& object, const Eigen::Vector3d& p_WX,
+                                            const Eigen::Matrix3d& R_WM) const {
+  DISHLOAD_THROW_UNLESS(object.shape != nullptr, "PlacementValidator::StartPenetration: null shape");
+  // The same world as Validate's, up to its first step's contact query.
+  const Eigen::Isometry3d X_WM0 = StartPose(*object.shape, p_WX, R_WM);
+  World world(sim_);
+  if (cloud_) world.SetEnvironment(cloud_, material_);
+  if (mesh_) world.SetEnvironment(mesh_, material_);
+  const int body = world.AddBody(object.shape, object.material, BodyState::FromMeshPose(X_WM0, object.shape->p_MBcm()));
+  return world.EnvironmentPenetration(body);
+}
+
+bool PlacementValidator::IsBlocked(const PlacementObject& object, const Eigen::Vector3d& p_WX,
+                                   const Eigen::Matrix3d& R_WM) const {
+  return StartPenetration(object, p_WX, R_WM) > config_.max_start_penetration;
+}
+
 PlacementResult PlacementValidator::Validate(const PlacementObject& object, const Eigen::Vector3d& p_WX,
                                              const Eigen::Matrix3d& R_WM) const {
   DISHLOAD_THROW_UNLESS(object.shape != nullptr, "PlacementValidator::Validate: null shape");

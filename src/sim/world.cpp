@@ -630,6 +630,16 @@ int World::AddBody(std::shared_ptr<const RigidShape> shape, const PhysicalMateri
 
 StepReport World::Step() { return impl_->Step(); }
 
+double World::EnvironmentPenetration(int body) {
+  DISHLOAD_THROW_UNLESS(body >= 0 && body < num_bodies(),
+                        "World::EnvironmentPenetration: body " << body << " of " << num_bodies());
+  // Step() gathers with these candidates and takes max(0, -gap) over them in the same order.
+  impl_->GatherBodyContacts(body, impl_->config.time_step);
+  double max_pen = 0.0;
+  for (const Candidate& c : impl_->candidates) max_pen = std::max(max_pen, -c.gap);
+  return max_pen;
+}
+
 int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
 
 const BodyState& World::state(int body) const { return impl_->bodies.at(body).state; }

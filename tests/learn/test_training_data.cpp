@@ -249,3 +249,84 @@ TEST_CASE("training_data: the upper surface is exactly the points nothing covers
   CHECK_THROWS_AS(TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")), options),
                   InvalidInput);
 }
+
+namespace {
+const TrainingGenerator& FeasibleGenerator() {
+  static const auto gen = TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")), [] {
+    TrainingOptions o;
+    o.candidates = CandidateSet::kFeasible;
+    return o;
+  }());
+  return *gen;
+}
+}  // namespace
+
+TEST_CASE("training_data: feasible candidates redraw blocked start poses from the example's own stream",
+          "[learn][training]") {
+  const TrainingGenerator& all = DefaultGenerator();
+  const TrainingGenerator& feasible = FeasibleGenerator();
+  const TrainingObject& o = all.objects()[0];
+  const std::uint64_t seed = test::TestSeed(13);
+  const int n = test::TestCount(16);
+  int redrawn = 0;
+  for (int i = 0; i < n; ++i) {
+    CAPTURE(seed, i);
+    const TrainingSample first = all.Sample(seed, static_cast<std::uint64_t>(i));
+    const TrainingSample s = feasible.Sample(seed, static_cast<std::uint64_t>(i));
+    CHECK(first.draws == 1u);
+    REQUIRE(s.draws >= 1u);
+    const bool first_blocked = all.validator().IsBlocked(o.object, first.p_WX, o.R_WM[first.orientation]);
+    // The first draw is the kAll example; it is kept exactly when it is not blocked.
+    CHECK((s.draws == 1u) == !first_blocked);
+    if (!first_blocked) {
+      CHECK(s.p_WX == first.p_WX);
+      CHECK(s.orientation == first.orientation);
+    }
+    redrawn += first_blocked;
+    // The kept draw is not blocked, by the full validation (the simulated first step) too.
+    const TrainingRow row = feasible.Generate(seed, static_cast<std::uint64_t>(i));
+    CHECK(row.draws == s.draws);
+    CHECK(row.p_WX == s.p_WX);
+    CHECK(row.reason != PlacementReason::kBlocked);
+    CHECK(row.reason == feasible.validator().Validate(o.object, row.p_WX, o.R_WM[row.orientation]).reason);
+    // Deterministic per (seed, index).
+    CHECK(SameRow(row, feasible.Generate(seed, static_cast<std::uint64_t>(i))));
+  }
+  INFO(redrawn << " of " << n << " first draws were blocked");
+  CHECK(redrawn > 0);  // all points of the default rack: most draws are blocked (278 of 340 at seed 1)
+  // The configuration says so (and only then: the default text has no such line, as before the option).
+  CHECK(feasible.config_text().find("\ncandidates = feasible") != std::string::npos);
+  CHECK(all.config_text().find("candidates") == std::string::npos);
+  CHECK(feasible.MakeHeader(1, 1).config_hash != all.MakeHeader(1, 1).config_hash);
+}
+
+TEST_CASE("training_data: max_draws blocked draws in a row give an error naming container, object and count",
+          "[learn][training]") {
+  const Scene scene = LoadScene(test::SourcePath("assets/scenes/default.scene"));
+  TrainingOptions options;
+  options.candidates = CandidateSet::kFeasible;
+  options.max_draws = 1;
+  const auto one = TrainingGenerator::Create(scene, options);
+  const TrainingGenerator& all = DefaultGenerator();
+  const TrainingObject& o = all.objects()[0];
+  // An index whose first draw is blocked (most are on the default rack's full cloud).
+  std::uint64_t index = 0;
+  while (!all.validator().IsBlocked(o.object, all.Sample(1, index).p_WX, o.R_WM[all.Sample(1, index).orientation])) {
+    ++index;
+    REQUIRE(index < 100);
+  }
+  CAPTURE(index);
+  try {
+    (void)one->Sample(1, index);
+    FAIL("no exception");
+  } catch (const InvalidInput& e) {
+    const std::string what = e.what();
+    CAPTURE(what);
+    CHECK(what.find("dw1/lower") != std::string::npos);
+    CHECK(what.find("dinner_plate") != std::string::npos);
+    CHECK(what.find("after 1 draws") != std::string::npos);
+  }
+  CHECK_THROWS_AS(one->Generate(1, index), InvalidInput);
+  options.max_draws = 0;
+  CHECK_THROWS_AS(TrainingGenerator::Create(scene, options), InvalidInput);
+}

@@ -159,6 +159,13 @@ TEST_CASE("placement: bad input is refused with InvalidInput", "[sim][placement]
   CHECK_THROWS_AS(validator.Validate(box, {std::nan(""), 0, 0}, Eigen::Matrix3d::Identity()), InvalidInput);
   CHECK_THROWS_AS(validator.Validate(box, {0, 0, 0}, 2.0 * Eigen::Matrix3d::Identity()), InvalidInput);
   CHECK_THROWS_AS(validator.ValidateMany(box, {{0, 0, 0}}, {}), InvalidInput);
+  CHECK_THROWS_AS(validator.StartPenetration(box, {std::nan(""), 0, 0}, Eigen::Matrix3d::Identity()), InvalidInput);
+  CHECK_THROWS_AS(validator.IsBlocked(box, {0, std::nan(""), 0}, Eigen::Matrix3d::Identity()), InvalidInput);
+  CHECK_THROWS_AS(validator.StartPenetration(box, {0, 0, 0}, 2.0 * Eigen::Matrix3d::Identity()), InvalidInput);
+  Eigen::Matrix3d reflection = Eigen::Matrix3d::Identity();
+  reflection(2, 2) = -1.0;
+  CHECK_THROWS_AS(validator.IsBlocked(box, {0, 0, 0}, reflection), InvalidInput);
+  CHECK_THROWS_AS(validator.IsBlocked(PlacementObject{}, {0, 0, 0}, Eigen::Matrix3d::Identity()), InvalidInput);
   ValidatorConfig bad;
   bad.max_time = -1.0;
   CHECK_THROWS_AS(PlacementValidator(cloud, {2400, 0.5, 0.0}, {}, bad), InvalidInput);
@@ -166,6 +173,49 @@ TEST_CASE("placement: bad input is refused with InvalidInput", "[sim][placement]
   bad.up = Eigen::Vector3d(0, 0, 2);
   CHECK_THROWS_AS(PlacementValidator(cloud, {2400, 0.5, 0.0}, {}, bad), InvalidInput);
   CHECK_THROWS_AS(PlacementValidator(std::shared_ptr<const StaticCloud>(), {2400, 0.5, 0.0}), InvalidInput);
+}
+
+TEST_CASE("placement: IsBlocked agrees with Validate's kBlocked on random candidates in dishwasher 1",
+          "[sim][placement]") {
+  // Random cloud points of the rack (where training draws placing points) and random orientations: the
+  // paper's four of the standing plate, and uniformly random rotations. Every one is checked both ways.
+  Dw1& s = Scene();
+  Pcg32 rng(test::TestSeed() + 29);
+  const int n = test::TestCount(300);
+  const auto R4 = DefaultOrientations(StandingInRow(s.rack.rows[0], 0.0));
+  const auto& cloud_points = s.cloud->cloud().points;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Matrix3d> orientations;
+  for (int i = 0; i < n; ++i) {
+    points.push_back(cloud_points[rng.Below(static_cast<std::uint32_t>(cloud_points.size()))]);
+    if (i % 2 == 0) {
+      orientations.push_back(R4[rng.Below(4)]);
+    } else {
+      const double w = rng.Normal(), x = rng.Normal(), y = rng.Normal(), z = rng.Normal();
+      orientations.push_back(Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix());
+    }
+  }
+  const auto results = s.validator.ValidateMany(s.plate, points, orientations, 2);
+  int blocked = 0;
+  for (int i = 0; i < n; ++i) {
+    CAPTURE(i, points[i].transpose(), ToString(results[i].reason));
+    const double pen = s.validator.StartPenetration(s.plate, points[i], orientations[i]);
+    const bool is_blocked = s.validator.IsBlocked(s.plate, points[i], orientations[i]);
+    REQUIRE(is_blocked == (results[i].reason == PlacementReason::kBlocked));
+    CHECK(is_blocked == (pen > s.validator.config().max_start_penetration));
+    CHECK(pen >= 0.0);
+    if (is_blocked) {
+      // Validate stopped after its first step: its largest penetration is that step's, the same number.
+      CHECK(results[i].steps == 1);
+      CHECK(pen == results[i].max_penetration);
+      ++blocked;
+    } else {
+      CHECK(pen <= results[i].max_penetration);  // the run's maximum includes the first step
+    }
+  }
+  INFO(blocked << " of " << n << " blocked");
+  CHECK(blocked >= n / 10);       // both outcomes occur (235 of 300 blocked at the default seed)
+  CHECK(n - blocked >= n / 20);
 }
 
 TEST_CASE("placement: results do not depend on the thread count", "[sim][placement]") {

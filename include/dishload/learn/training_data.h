@@ -15,6 +15,16 @@
 /// the configured region box) and the orientation index.
 /// So any subset of indices (shards, resumed runs, any thread count) gives the same rows.
 ///
+/// Candidates (CandidateSet): with kAll (the default) that one draw is the example, whatever it is; with
+/// kFeasible the same stream keeps drawing (point, orientation) pairs until the start pose is not blocked
+/// (PlacementValidator::IsBlocked: one contact query, exactly Validate's kBlocked test), at most
+/// `max_draws` times (then InvalidInput naming the container, object and count). A robot would never
+/// simulate, or ask the classifier about, a candidate that cuts into the rack before it is let go; with
+/// kFeasible no row is "blocked", and the number of draws an example took (TrainingRow::draws, not stored
+/// in files) gives the feasible fraction: examples / draws. The first draw of a kFeasible example is the
+/// kAll example, so a feasible row equals the kAll row of its index whenever that one was not blocked. The
+/// configuration text gets a "candidates = feasible" line (kAll: no line, so older files keep their hash).
+///
 /// ---------------------------------------------------------------------------------------------------------
 /// Row schema (CSV columns, in order)
 /// ---------------------------------------------------------------------------------------------------------
@@ -89,6 +99,15 @@ enum class PlacingPointSet {
 /// "all_points", "upper_surface".
 const char* ToString(PlacingPointSet set);
 
+/// Which drawn candidates become examples (see the file comment).
+enum class CandidateSet {
+  kAll,       ///< every draw, blocked start poses included (labelled invalid, reason "blocked")
+  kFeasible,  ///< only start poses that do not cut into the container: blocked draws are redrawn
+};
+
+/// "all", "feasible".
+const char* ToString(CandidateSet set);
+
 /// ValidatorConfig's defaults with containment_margin = 0: a training example that comes to rest hanging
 /// over the rack's walls (outside the container cloud's horizontal bounding box) is labelled invalid
 /// (reason "outside"); without it, bowls balanced on a wall's top wire, half outside the rack, were
@@ -103,6 +122,10 @@ inline ValidatorConfig TrainingValidatorConfig() {
 struct TrainingOptions {
   std::vector<double> yaw_deg{0.0, 45.0, 90.0, 135.0};  ///< orientations, degrees about up (the paper's four)
   PlacingPointSet placing_points = PlacingPointSet::kAllPoints;
+  CandidateSet candidates = CandidateSet::kAll;  ///< see the file comment
+  /// kFeasible: draws per example before giving up with InvalidInput (>= 1). Not part of the configuration
+  /// text: the rows do not depend on it (only whether a run fails).
+  std::uint32_t max_draws = 1000;
   double upper_surface_radius = 0.005;  ///< m, see kUpperSurface
   double upper_surface_drop = 0.001;    ///< m, see kUpperSurface
   /// Placing points are drawn among the cloud points inside this box (W, m); the default is everything.
@@ -128,6 +151,9 @@ struct TrainingRow {
   int label{0};
   double deviation{0.0};
   PlacementReason reason{PlacementReason::kTimeout};
+  /// Draws it took (1 with CandidateSet::kAll; kFeasible: 1 + the blocked draws before it). Not stored in
+  /// files (read rows have 1).
+  std::uint32_t draws{1};
 };
 
 /// Per-file facts. container, objects and yaw_deg are read from config_text ("container = ...",
@@ -196,6 +222,7 @@ struct TrainingSample {
   std::uint32_t object{0};
   std::uint32_t orientation{0};
   Eigen::Vector3d p_WX{Eigen::Vector3d::Zero()};
+  std::uint32_t draws{1};  ///< see TrainingRow::draws
 };
 
 /// Everything needed to generate examples on one scene, built once, immutable, thread-safe.
@@ -206,7 +233,8 @@ class TrainingGenerator {
   /// empty region) and from the validator's config checks.
   static std::shared_ptr<const TrainingGenerator> Create(const Scene& scene, const TrainingOptions& options = {});
 
-  /// Example `index` of a run with `seed`: sampling only, then the full example.
+  /// Example `index` of a run with `seed`: sampling only (with kFeasible this runs the start-pose checks;
+  /// InvalidInput after max_draws blocked draws), then the full example.
   TrainingSample Sample(std::uint64_t seed, std::uint64_t index) const;
   TrainingRow Generate(std::uint64_t seed, std::uint64_t index) const;
 

@@ -102,6 +102,18 @@ class PlacementValidator {
   PlacementResult Validate(const PlacementObject& object, const Eigen::Vector3d& p_WX,
                            const Eigen::Matrix3d& R_WM) const;
 
+  /// Deepest penetration (m, >= 0) of the object at its start pose S0 into the container, by exactly the
+  /// contact query Validate's first step runs (the same World setup and margin, StepReport::max_penetration
+  /// of step 0) but without the step's reduction, solves and integration: one contact query, about a
+  /// step's cost. So StartPenetration(...) > config().max_start_penetration exactly when Validate returns
+  /// kBlocked (bit for bit; tests/sim/test_placement.cpp checks it on random candidates). Throws
+  /// InvalidInput for a null shape, a NaN point or a non-rotation R_WM (as Validate).
+  double StartPenetration(const PlacementObject& object, const Eigen::Vector3d& p_WX,
+                          const Eigen::Matrix3d& R_WM) const;
+  /// StartPenetration(...) > config().max_start_penetration: Validate would return kBlocked without
+  /// simulating. The cheap feasibility check ahead of the classifier (training_data.h, CandidateSet).
+  bool IsBlocked(const PlacementObject& object, const Eigen::Vector3d& p_WX, const Eigen::Matrix3d& R_WM) const;
+
   /// Many candidates in parallel with OpenMP (`threads` <= 0: all). Results are in input order and do not
   /// depend on the thread count.
   std::vector<PlacementResult> ValidateMany(const PlacementObject& object, const std::vector<Eigen::Vector3d>& p_WX,

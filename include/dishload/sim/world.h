@@ -103,6 +103,13 @@ class World {
   /// Advances by one time step. Throws InvalidInput if the state has become non-finite.
   StepReport Step();
 
+  /// Deepest penetration (m, >= 0) of `body` into the environment among the contact candidates the next
+  /// Step() would gather for it (the same query, margin and points, before the reduction), without
+  /// stepping: the state is not changed. For a world whose only body is `body` this equals the next
+  /// StepReport::max_penetration bit for bit (body-body contacts are not included). 0 without an
+  /// environment or contacts.
+  double EnvironmentPenetration(int body);
+
   int num_bodies() const;
   const BodyState& state(int body) const;
   void set_state(int body, const BodyState& state);
