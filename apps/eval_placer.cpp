@@ -425,6 +425,9 @@ int Main(int argc, char** argv) {
   // The examples.
   TrainingData data;
   std::string source;
+  // --candidates feasible: draws of the generated examples (feasible fraction = examples / draws); a --data
+  // file of a feasible run says so in its configuration text but does not store the draws.
+  unsigned long long draws = 0;
   if (!cl.GetString("data").empty()) {
     data = LoadTrainingData(cl.GetString("data"));
     source = cl.GetString("data");
@@ -451,9 +454,13 @@ int Main(int argc, char** argv) {
     }
     if (!error.empty()) throw Error(error);
     std::printf("generated in %.1f s\n", omp_get_wtime() - t0);
+    for (const TrainingRow& r : data.rows) draws += r.draws;
     source = scene.path;
   }
   const int all = static_cast<int>(data.rows.size());
+  const bool feasible = data.header.config_text.find("\ncandidates = feasible") != std::string::npos;
+  // Over the main table's examples (the first n, below): the draws they took.
+  unsigned long long draws_n = 0;
   // The main table: the first --count examples (all of a --data file unless --count is given).
   const int n = !cl.GetString("data").empty() && !cl.Given("count") ? all : static_cast<int>(count);
   if (n < 20) throw InvalidInput("need at least 20 examples for a split, have " + std::to_string(n));
@@ -468,6 +475,7 @@ int Main(int argc, char** argv) {
     X_all.row(i) = data.rows[static_cast<std::size_t>(i)].features.transpose();
     y_all(i) = data.rows[static_cast<std::size_t>(i)].label;
     if (i < n) ++reasons[ToString(data.rows[static_cast<std::size_t>(i)].reason)];
+    if (i < n) draws_n += data.rows[static_cast<std::size_t>(i)].draws;
   }
   const Eigen::MatrixXd X = X_all.topRows(n);
   const Eigen::VectorXi y = y_all.head(n);
@@ -519,7 +527,21 @@ int Main(int argc, char** argv) {
   md << ". " << splits << " stratified " << (10 - tenths) * 10 << "/" << tenths * 10
      << " splits; held-out candidates " << test_size.Md(1, 0) << ", of them valid " << test_valid.Md(1, 1)
      << ". Mean ± std over the splits. \"Always invalid\" would have a plain error of "
-     << std::to_string(100.0 * always_invalid_error).substr(0, 4) << "% and a balanced error of 50%.\n\n";
+     << std::to_string(100.0 * always_invalid_error).substr(0, 4) << "% and a balanced error of 50%.";
+  if (feasible) {
+    md << " Candidates: feasible only (a start pose that cuts into the rack is redrawn after one contact query, "
+          "without simulating)";
+    if (draws > 0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; %d examples took %llu draws: feasible fraction %.1f%%", n, draws_n,
+                    100.0 * n / static_cast<double>(draws_n));
+      md << buf;
+    } else {
+      md << "; the draws are not stored in the training file";
+    }
+    md << ".";
+  }
+  md << "\n\n";
   const std::string at = "@" + std::to_string(subset);
   md << "| model | train err | train bal. err | pred. err | pred. bal. err | picks (classifier) | picks (random) | picks"
      << at << " (classifier) | picks" << at << " (random) |\n";
@@ -548,6 +570,13 @@ int Main(int argc, char** argv) {
   balance.Set("reasons", rs);
   balance.Set("always_invalid_error", always_invalid_error);
   root.Set("class_balance", balance);
+  if (feasible) {  // only then, so that the files of --candidates all stay as they were
+    root.Set("candidates", "feasible");
+    if (draws > 0) {
+      root.Set("draws", static_cast<double>(draws_n));
+      root.Set("feasible_fraction", n / static_cast<double>(draws_n));
+    }
+  }
   root.Set("splits", static_cast<int>(splits));
   root.Set("test_fraction", tenths / 10.0);
   root.Set("weighting", cl.GetString("weighting"));
@@ -587,6 +616,12 @@ int Main(int argc, char** argv) {
       json::Value p = json::Value::Object();
       p.Set("count", c.n);
       p.Set("valid", c.valid);
+      if (feasible && draws > 0) {
+        unsigned long long d = 0;
+        for (int i = 0; i < c.n; ++i) d += data.rows[static_cast<std::size_t>(i)].draws;
+        p.Set("draws", static_cast<double>(d));
+        p.Set("feasible_fraction", c.n / static_cast<double>(d));
+      }
       json::Value ms = json::Value::Array();
       for (const ModelResult& r : c.results) {
         md << "| " << c.n << " | " << c.valid << " | " << ToString(r.kind) << " | " << r.test_error.Md(100, 1, "%")

@@ -364,12 +364,19 @@ int Main(int argc, char** argv) {
       RunExamples(*gen, seed, mine, threads, &progress, &error, checkpoint_interval, checkpoint);
   const double elapsed = progress.elapsed();
   std::vector<TrainingRow> done;
+  // Draws of the new examples (not stored in the rows' files, so counted here): [examples, draws].
+  unsigned long long draw_counts[2] = {0, 0};
   for (const auto& r : results) {
-    if (r) done.push_back(*r);
+    if (r) {
+      done.push_back(*r);
+      draw_counts[0] += 1;
+      draw_counts[1] += r->draws;
+    }
   }
 #ifdef DISHLOAD_WITH_MPI
   int flags_local[2] = {g_stop.load() ? 1 : 0, error.empty() ? 0 : 1}, flags_any[2] = {0, 0};
   MPI_Allreduce(flags_local, flags_any, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, draw_counts, 2, MPI_UNSIGNED_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
   done = GatherRows(header, done);
   const bool stopped = flags_any[0] != 0;
   const bool failed_elsewhere = flags_any[1] != 0 && error.empty();
@@ -403,6 +410,12 @@ int Main(int argc, char** argv) {
   std::printf("outcomes:");
   for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
   std::printf("  (blocked: the object would cut into the rack at its release pose)\n");
+  if (options.candidates == CandidateSet::kFeasible) {
+    std::printf("candidates: feasible, %llu new examples from %llu draws: feasible fraction %.1f%% (%llu blocked "
+                "start poses redrawn without simulating)\n",
+                draw_counts[0], draw_counts[1], draw_counts[1] > 0 ? 100.0 * draw_counts[0] / draw_counts[1] : 0.0,
+                draw_counts[1] - draw_counts[0]);
+  }
   if (!error.empty()) throw Error(error + " (the examples before it are written; --resume retries it)");
   if (failed_elsewhere) throw Error("an example failed on another rank (its message is above)");
   if (stopped || prefix < missing.size()) {

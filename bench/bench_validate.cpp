@@ -1,6 +1,7 @@
 // One placement validation of the dinner plate in dishwasher 1's lower rack (a 120k-point cloud), over
 // random candidate points and the paper's four orientations: median and p90 wall time per validation on one
-// thread, throughput on all threads, the outcome mix, and time per simulated step.
+// thread, throughput on all threads, the outcome mix, and time per simulated step; and the start-pose check
+// (PlacementValidator::IsBlocked, one contact query) per call beside a validation, over the same candidates.
 // Usage: bench_validate [count=64] [seed=1]
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     R.push_back(orientations[i % 4]);
   }
   std::vector<double> times, simulated_times;
+  std::vector<bool> was_blocked;
   std::map<std::string, int> reasons;
   long steps = 0;
   for (int i = 0; i < count; ++i) {
@@ -52,11 +54,27 @@ int main(int argc, char** argv) {
     const PlacementResult r = validator.Validate(plate, points[i], R[i]);
     times.push_back(bench::NowSeconds() - s);
     if (r.reason != PlacementReason::kBlocked) simulated_times.push_back(times.back());
+    was_blocked.push_back(r.reason == PlacementReason::kBlocked);
     ++reasons[ToString(r.reason)];
     steps += r.steps;
   }
   double total_one = 0;
   for (double t : times) total_one += t;
+  // The start-pose check on the same candidates: per call (mean of 5 calls each), and its agreement with
+  // Validate's kBlocked (it must agree on every candidate).
+  std::vector<double> check_times, blocked_times;
+  int disagree = 0;
+  for (int i = 0; i < count; ++i) {
+    constexpr int kReps = 5;
+    bool blocked = false;
+    const double s = bench::NowSeconds();
+    for (int k = 0; k < kReps; ++k) blocked = validator.IsBlocked(plate, points[i], R[i]);
+    check_times.push_back((bench::NowSeconds() - s) / kReps);
+    const bool validated_blocked = was_blocked[static_cast<std::size_t>(i)];
+    disagree += blocked != validated_blocked;
+    if (validated_blocked) blocked_times.push_back(times[static_cast<std::size_t>(i)]);
+  }
+  const double check_median = bench::Quantile(check_times, 0.5);
   const int threads = omp_get_max_threads();
   const double s = bench::NowSeconds();
   const auto parallel = validator.ValidateMany(plate, points, R, threads);
@@ -78,6 +96,11 @@ int main(int argc, char** argv) {
   std::printf("  %-34s %10.1f\n", "validations / s (1 thread)", count / total_one);
   std::printf("  %-34s %10.1f\n", ("validations / s (" + std::to_string(threads) + " threads)").c_str(),
               count / t_parallel);
+  std::printf("  %-34s %10.3f\n", "median ms / IsBlocked check", 1e3 * check_median);
+  std::printf("  %-34s %10.3f\n", "median ms, blocked validations", blocked_times.empty() ? 0.0 : 1e3 * bench::Quantile(blocked_times, 0.5));
+  std::printf("  %-34s %10.1f\n", "validation / check (medians)", median / check_median);
+  std::printf("  %-34s %10.1f\n", "simulated validation / check", sim_median / check_median);
+  std::printf("  %-34s %10d\n", "check != Validate's kBlocked", disagree);
   std::printf("  %-34s %10.1f\n", "paper: s / example", 21.2);
   std::printf("  outcomes:");
   for (const auto& [k, v] : reasons) std::printf(" %s %d", k.c_str(), v);
@@ -95,6 +118,11 @@ int main(int argc, char** argv) {
   json.Add("per_s_all_threads", count / t_parallel);
   json.Add("threads", threads);
   json.Add("valid", reasons["stable"]);
+  json.Add("check_median_ms", 1e3 * check_median);
+  json.Add("blocked_validation_median_ms", blocked_times.empty() ? 0.0 : 1e3 * bench::Quantile(blocked_times, 0.5));
+  json.Add("validation_over_check", median / check_median);
+  json.Add("simulated_validation_over_check", sim_median / check_median);
+  json.Add("check_disagreements", disagree);
   json.Add("paper_s_per_example", 21.2);
   json.Print();
   return 0;

@@ -7,6 +7,9 @@ void AddSamplingFlags(CommandLine* cl) {
   cl->AddString("placing-points", "all",
                 "cloud points to draw placing points from: all, or upper (the cloud's upper surface: no point "
                 "higher by > 1 mm within 5 mm horizontally; training_data.h)");
+  cl->AddString("candidates", "all",
+                "which draws become examples: all, or feasible (a start pose that cuts into the rack is redrawn "
+                "from the example's own stream after one contact query, without simulating; training_data.h)");
 }
 
 void ApplySamplingFlags(const CommandLine& cl, TrainingOptions* options) {
@@ -20,6 +23,12 @@ void ApplySamplingFlags(const CommandLine& cl, TrainingOptions* options) {
     options->placing_points = PlacingPointSet::kUpperSurface;
   } else if (points != "all") {
     throw UsageError("--placing-points must be all or upper, got '" + points + "'");
+  }
+  const std::string candidates = cl.GetString("candidates");
+  if (candidates == "feasible") {
+    options->candidates = CandidateSet::kFeasible;
+  } else if (candidates != "all") {
+    throw UsageError("--candidates must be all or feasible, got '" + candidates + "'");
   }
 }
 

@@ -62,6 +62,31 @@ TEST_CASE("eval_placer: a small run writes JSON and Markdown with the expected f
   CHECK(text.find("paper, bowl") != std::string::npos);
 }
 
+TEST_CASE("eval_placer: --candidates feasible reports the feasible fraction and has no blocked examples",
+          "[apps][eval_placer]") {
+  const std::string js = Scratch("feasible.json"), md = Scratch("feasible.md"), plain = Scratch("plain.json");
+  const auto r = Eval("--count 80 --splits 1 --models logistic --placing-points upper --candidates feasible --json " +
+                      js + " --md " + md);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  const json::Value v = json::ReadFile(js);
+  CHECK(v.At("candidates").AsString() == "feasible");
+  const double draws = v.At("draws").AsNumber();
+  CHECK(draws >= 80);
+  CHECK(v.At("feasible_fraction").AsNumber() == Approx(80 / draws));
+  CHECK_FALSE(v.At("class_balance").At("reasons").Has("blocked"));
+  CHECK(test::Slurp(md).find("feasible fraction") != std::string::npos);
+  // Without the flag the JSON has no such fields (files of earlier runs stay as they were) and, at the same
+  // seed, blocked examples.
+  const auto p = Eval("--count 80 --splits 1 --models logistic --placing-points upper --json " + plain);
+  CAPTURE(p.output);
+  REQUIRE(p.exit_code == 0);
+  const json::Value w = json::ReadFile(plain);
+  CHECK_FALSE(w.Has("candidates"));
+  CHECK_FALSE(w.Has("feasible_fraction"));
+  CHECK(w.At("class_balance").At("reasons").Has("blocked"));
+}
+
 TEST_CASE("eval_placer: the random expected picks follow (N+1)/(K+1) of the held-out set", "[apps][eval_placer]") {
   const std::string js = Scratch("random.json");
   const auto r = Eval("--count 340 --splits 1 --models logistic --json " + js);
@@ -102,6 +127,11 @@ TEST_CASE("eval_placer: bad input gives a message, a non-zero exit and no output
     const auto r = Eval("--count 30" + out);
     CHECK(r.exit_code == 1);
     CHECK(r.output.find("too few examples of one class") != std::string::npos);
+  }
+  SECTION("an unknown --candidates value") {
+    const auto r = Eval("--candidates blocked" + out);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("--candidates must be all or feasible") != std::string::npos);
   }
   SECTION("a data file of another schema") {
     const std::string data = Scratch("other.csv");

@@ -162,6 +162,54 @@ TEST_CASE("gen_training: shards 0/2 and 1/2 merged equal the unsharded run", "[a
   CHECK_FALSE(fs::exists(bad));
 }
 
+TEST_CASE("gen_training: --candidates feasible has no blocked rows, the same rows for any threads and shards",
+          "[apps][gen_training]") {
+  const std::string one = Scratch("f1.bin"), two = Scratch("f2.bin"), s0 = Scratch("fs0.csv"), s1 = Scratch("fs1.bin"),
+                    merged = Scratch("fmerged.bin"), all = Scratch("fall.bin");
+  const std::string flags = "--count 12 --seed 9 --placing-points upper --candidates feasible";
+  const RunResult r = RunApp(flags + " --threads 1 --out " + one);
+  CAPTURE(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("candidates: feasible, 12 new examples from") != std::string::npos);
+  CHECK(r.output.find("feasible fraction") != std::string::npos);
+  Generate(flags + " --threads 2", two);
+  CHECK(Slurp(one) == Slurp(two));
+  Generate(flags + " --shard 0/2", s0);
+  Generate(flags + " --shard 1/2", s1);
+  const RunResult m = RunApp("--merge " + s0 + " " + s1 + " --out " + merged);
+  CAPTURE(m.output);
+  REQUIRE(m.exit_code == 0);
+  CHECK(Slurp(merged) == Slurp(one));
+  // A valid training file (LoadTrainingData checks it) whose configuration says how it was made, with no
+  // blocked row and every row's label the validator's.
+  const TrainingData d = LoadTrainingData(one);
+  REQUIRE(d.rows.size() == 12);
+  CHECK(d.header.config_text.find("\ncandidates = feasible") != std::string::npos);
+  const auto gen = TrainingGenerator::Create(LoadScene(test::SourcePath("assets/scenes/default.scene")), [] {
+    TrainingOptions o;
+    o.placing_points = PlacingPointSet::kUpperSurface;
+    o.candidates = CandidateSet::kFeasible;
+    return o;
+  }());
+  CHECK(d.header.config_hash == gen->MakeHeader(9, 12).config_hash);
+  for (const TrainingRow& row : d.rows) {
+    CAPTURE(row.index);
+    CHECK(row.reason != PlacementReason::kBlocked);
+    const PlacementResult v = gen->validator().Validate(gen->objects()[0].object, row.p_WX,
+                                                        gen->objects()[0].R_WM.at(row.orientation));
+    CHECK(v.reason == row.reason);
+    CHECK(v.deviation == row.deviation);
+  }
+  // The default run is another configuration (its hash differs) and has blocked rows here.
+  Generate("--count 12 --seed 9 --placing-points upper", all);
+  const TrainingData a = LoadTrainingData(all);
+  CHECK(a.header.config_hash != d.header.config_hash);
+  CHECK(a.header.config_text.find("candidates") == std::string::npos);
+  int blocked = 0;
+  for (const TrainingRow& row : a.rows) blocked += row.reason == PlacementReason::kBlocked;
+  CHECK(blocked > 0);
+}
+
 TEST_CASE("gen_training: --resume of a shorter run equals a straight run", "[apps][gen_training]") {
   const std::string straight = Scratch("straight.csv"), resumed = Scratch("resumed.csv");
   Generate("--count 8 --seed 3", straight);
@@ -243,6 +291,7 @@ TEST_CASE("gen_training: bad input exits non-zero with a message and writes noth
                         Case{"--shard 2/2", 2, "--shard"}, Case{"--shard x", 2, "--shard"},
                         Case{"--shard 1/", 2, "--shard"}, Case{"--yaws a,b", 2, "--yaws"},
                         Case{"--region '1 2 3'", 2, "--region"}, Case{"--placing-points top", 2, "--placing-points"},
+                        Case{"--candidates some", 2, "--candidates"},
                         Case{"--objects teapot", 2, "teapot"},
                         Case{"--bogus 1", 2, "unknown flag --bogus"}, Case{"--threads -1", 2, "--threads"},
                         Case{"--checkpoint -1", 2, "--checkpoint"},
@@ -334,7 +383,7 @@ TEST_CASE("gen_training: --help lists every flag and exits 0", "[apps][gen_train
   CHECK(r.exit_code == 0);
   for (const char* flag : {"--scene", "--objects", "--count", "--out", "--seed", "--threads", "--yaws", "--region",
                            "--shard", "--resume", "--merge", "--checkpoint", "--clearance", "--time-step",
-                           "--progress-interval"}) {
+                           "--progress-interval", "--placing-points", "--candidates"}) {
     CAPTURE(flag);
     CHECK(r.output.find(flag) != std::string::npos);
   }
