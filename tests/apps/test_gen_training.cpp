@@ -162,7 +162,7 @@ TEST_CASE("gen_training: shards 0/2 and 1/2 merged equal the unsharded run", "[a
   CHECK_FALSE(fs::exists(bad));
 }
 
-TEST_CASE("gen_training: --candidates feasible has no blocked rows, the same rows for any threads and shards",
+TEST_CASE("gen_training: --candidates feasible has no blocked rows, the same rows for any threads, shards, resume",
           "[apps][gen_training]") {
   const std::string one = Scratch("f1.bin"), two = Scratch("f2.bin"), s0 = Scratch("fs0.csv"), s1 = Scratch("fs1.bin"),
                     merged = Scratch("fmerged.bin"), all = Scratch("fall.bin");
@@ -180,6 +180,13 @@ TEST_CASE("gen_training: --candidates feasible has no blocked rows, the same row
   CAPTURE(m.output);
   REQUIRE(m.exit_code == 0);
   CHECK(Slurp(merged) == Slurp(one));
+  // A resumed run gives the same file.
+  const std::string resumed = Scratch("fresumed.bin");
+  Generate("--count 5 --seed 9 --placing-points upper --candidates feasible", resumed);
+  const RunResult res = RunApp(flags + " --resume --out " + resumed);
+  CAPTURE(res.output);
+  REQUIRE(res.exit_code == 0);
+  CHECK(Slurp(resumed) == Slurp(one));
   // A valid training file (LoadTrainingData checks it) whose configuration says how it was made, with no
   // blocked row and every row's label the validator's.
   const TrainingData d = LoadTrainingData(one);

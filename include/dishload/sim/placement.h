@@ -107,7 +107,8 @@ class PlacementValidator {
   /// of step 0) but without the step's reduction, solves and integration: one contact query, about a
   /// step's cost. So StartPenetration(...) > config().max_start_penetration exactly when Validate returns
   /// kBlocked (bit for bit; tests/sim/test_placement.cpp checks it on random candidates). Throws
-  /// InvalidInput for a null shape, a NaN point or a non-rotation R_WM (as Validate).
+  /// InvalidInput for a null shape, a NaN point or a non-rotation R_WM (as Validate), and where the contact
+  /// query itself throws (a cloud tree deeper than 128 levels), which Validate reports as kDiverged.
   double StartPenetration(const PlacementObject& object, const Eigen::Vector3d& p_WX,
                           const Eigen::Matrix3d& R_WM) const;
   /// StartPenetration(...) > config().max_start_penetration: Validate would return kBlocked without
