@@ -2,7 +2,8 @@
 // errors (modulo the rotational symmetry of revolved items) and times, for 1 and 3 merged views, on one
 // thread. Usage: bench_match [num_scans=50] [voxel_mm=2] [samples_per_view=3000]. Environment:
 // BENCH_VERBOSE=1 prints every scan; BENCH_NOISE=<m> fixes the noise sigma (default uniform in 1-3 mm);
-// BENCH_SEED=<k> draws another scan set (default 0, the set of the figures in BENCHMARKS.md).
+// BENCH_SEED=<k> draws another scan set (default 0, the set of the figures in BENCHMARKS.md);
+// BENCH_THROUGH_WALL=0 turns MatchConfig::through_wall_correction off (the figures before it).
 // The noise is added to the object before scaling, so it is a * sigma in the scan (a in [0.8, 1.2]).
 // Level sets are cached in ./bench_match_cache (run from the build tree).
 #include <algorithm>
@@ -73,7 +74,9 @@ int main(int argc, char** argv) {
   std::vector<dishload::MeshTree> trees;
   for (const auto& o : objects) trees.push_back(dishload::MeshTree::Build(dishload::LoadMesh(o.mesh_path)));
 
-  const MatchConfig config;
+  MatchConfig config;
+  // BENCH_THROUGH_WALL=0 turns the through-wall correction off (MatchConfig::through_wall_correction).
+  if (const char* e = std::getenv("BENCH_THROUGH_WALL")) config.through_wall_correction = std::atoi(e) != 0;
   dishload::bench::JsonLine json("match");
   json.Add("num_scans", num_scans);
   json.Add("voxel_mm", voxel_mm);

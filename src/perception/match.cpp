@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <system_error>
@@ -136,7 +137,32 @@ double Huber(double r, double delta) {
 // Side correction (match.h): a point inside the object (v < 0) whose sensor-side normal m_M opposes the
 // gradient has crossed the mid-plane of a thin wall; its residual is the distance to its own face, found by
 // marching along m_M to the zero crossing (up to 10 mm), with gradient m_M. Returns whether it applied.
-bool CorrectSide(const LevelSetField& psi, const Vector3d& x, const Vector3d& m_M, double* v, Vector3d* g) {
+// Through-wall correction (match.h): a point outside the object (v >= 0) whose sensor-side normal opposes
+// the gradient lies behind the far face of a wall that noise pushed it through; marching along m_M (up to
+// 10 mm) it enters the wall and leaves it at its own face, whose distance is its residual (negative: the
+// point is behind its face), with gradient m_M.
+bool CorrectSideThrough(const LevelSetField& psi, const Vector3d& x, const Vector3d& m_M, double* v, Vector3d* g) {
+  const double h = 0.5 * psi.voxel_size();
+  bool inside = false;
+  double u_prev = 0.0, v_prev = *v;
+  for (double u = h; u <= 0.010 + 1e-12; u += h) {
+    const double vu = psi.Value(x + u * m_M);
+    if (!inside && vu < 0.0) inside = true;
+    if (inside && vu >= 0.0) {
+      const double u0 = u_prev + (u - u_prev) * (-v_prev) / (vu - v_prev);
+      *v = -u0;
+      *g = m_M;
+      return true;
+    }
+    u_prev = u;
+    v_prev = vu;
+  }
+  return false;
+}
+
+bool CorrectSide(const LevelSetField& psi, const Vector3d& x, const Vector3d& m_M, bool through, double* v,
+                 Vector3d* g) {
+  if (*v >= 0.0 && through && g->dot(m_M) < -0.3 * g->norm()) return CorrectSideThrough(psi, x, m_M, v, g);
   if (*v >= 0.0 || g->dot(m_M) >= -0.3 * g->norm()) return false;
   const double h = 0.5 * psi.voxel_size();
   double u_prev = 0.0, v_prev = *v;
@@ -154,7 +180,7 @@ bool CorrectSide(const LevelSetField& psi, const Vector3d& x, const Vector3d& m_
   return false;
 }
 
-double Linearize(const Points& pts, const LevelSetField& psi, const Pose& pose, double delta, Matrix7d* H,
+double Linearize(const Points& pts, const LevelSetField& psi, const Pose& pose, double delta, bool through, Matrix7d* H,
                  Vector7d* b) {
   const std::vector<Vector3d>& q = pts.q;
   const bool normals = !pts.n.empty();
@@ -171,7 +197,7 @@ double Linearize(const Points& pts, const LevelSetField& psi, const Pose& pose, 
     const Vector3d Rq = pose.R * q[i];
     const Vector3d x = s * Rq + pose.t;
     double v = H != nullptr || normals ? psi.ValueAndGradient(x, &g) : psi.Value(x);
-    if (normals) CorrectSide(psi, x, pose.R * pts.n[i], &v, &g);
+    if (normals) CorrectSide(psi, x, pose.R * pts.n[i], through, &v, &g);
     const double r = v * inv_s;
     cost += Huber(r, delta);
     if (H == nullptr) continue;
@@ -211,7 +237,7 @@ StageResult RunLm(const Points& q, const LevelSetField& psi, Pose pose, int max_
   Matrix7d H;
   Vector7d b;
   StageResult out;
-  double cost = Linearize(q, psi, pose, config.huber_delta, &H, &b);
+  double cost = Linearize(q, psi, pose, config.huber_delta, config.through_wall_correction, &H, &b);
   double lambda = 1e-3;
   Matrix7d H_trial;
   Vector7d b_trial;
@@ -231,7 +257,7 @@ StageResult RunLm(const Points& q, const LevelSetField& psi, Pose pose, int max_
       trial.log_scale = std::clamp(pose.log_scale + dx(0), lo, hi);
       trial.R = ExpSo3(dx.segment<3>(1)) * pose.R;
       trial.t = pose.t + dx.segment<3>(4);
-      const double trial_cost = Linearize(q, psi, trial, config.huber_delta, &H_trial, &b_trial);
+      const double trial_cost = Linearize(q, psi, trial, config.huber_delta, config.through_wall_correction, &H_trial, &b_trial);
       if (trial_cost < cost) {
         const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
         pose = trial;
@@ -290,7 +316,7 @@ MatchResult Evaluate(const PreparedScan& scan, const LevelSetField& psi, const P
   for (size_t i = 0; i < scan.full.size(); ++i) {
     const Vector3d x = out.scale * (pose.R * scan.full.q[i]) + pose.t;
     double v = psi.ValueAndGradient(x, &g);
-    if (!scan.full.n.empty()) CorrectSide(psi, x, pose.R * scan.full.n[i], &v, &g);
+    if (!scan.full.n.empty()) CorrectSide(psi, x, pose.R * scan.full.n[i], config.through_wall_correction, &v, &g);
     const double r = v / out.scale;
     out.D += v * v;
     sum_sq += r * r;

@@ -302,7 +302,10 @@ TEST_CASE("match: plates and bowls are told apart from their near neighbours", "
     }
   }
   std::printf("match: near neighbours told apart in %d / %d scans (3 views, normals)\n", correct, cases);
-  CHECK(correct >= cases - 1);
+  // 13 of 14 without the through-wall correction, 12 of 14 with it (both misses a dinner plate taken for the
+  // salad plate, margins 0.3-3 %) on these 3 mm level sets; the correction is the default because it wins
+  // on ray-cast sensor scans (BENCHMARKS.md, Perception), where the plates' confusion was the larger one.
+  CHECK(correct >= cases - 2);
 }
 
 // The mechanism behind the default scale prior (match.h): D is one-sided, so a larger item that contains a

@@ -59,8 +59,15 @@
 /// at 1.05-1.25 up to a 0.7 mm difference in wall thickness and about 1.5 mm of rim height, at the level
 /// of 1-3 mm noise. Coverage terms (the fraction of the model's visible surface explained) would address
 /// the one-sidedness itself; they need the views' directions and occlusion and are not implemented.
-/// Making the normal side correction also apply to points pushed right through a wall (outside its far
-/// face) was tried and measured worse (49 against 50 of 50, residuals above sigma^2): not kept.
+/// Through-wall correction (MatchConfig::through_wall_correction, on by default): with normals, a point
+/// that noise pushed right through a thin wall (outside its far face, its sensor-side normal opposing the
+/// gradient) gets as residual the distance back to its own face through the wall, found by marching along
+/// the normal. Without it such a point pays only its distance to the far face, which favours the thinner
+/// of two near neighbours: at SwissRanger noise (3.4-4.2 mm on 2.6-3.2 mm walls) a salad plate scaled up
+/// was taken for the dinner plate and the other way round. Measured with bench_match_sensors (SwissRanger,
+/// 400 scenes, with free space): 3 views 96.5 -> 97.75 % top-1, 1 view 94.25 -> 95.0 %, scale error
+/// median 0.9 -> 0.6-0.9 %. On bench_match's synthetic scans (3 views from anywhere, both faces seen,
+/// 1-3 mm noise) it costs one scan in 50 (98 against 100 %, 3 views with normals); see BENCHMARKS.md.
 ///
 /// ### Free space (an extension of the paper's D; used only when the range images are given)
 /// D cannot see what the scan should have shown. With the views the scan was taken from, a fit is also
@@ -113,6 +120,10 @@ struct MatchConfig {
   /// the score, score = mean_sq_residual (1 + w f), by which refined starts are chosen and objects ranked
   /// (>= 0; 0 ignores free space). See "Free space" above.
   double free_space_weight = 3.0;
+  /// With normals: also correct points that noise pushed right through a thin wall (outside its far face,
+  /// normal opposing the gradient): their residual is the distance back to their own face through the
+  /// wall. See "Known bias" above.
+  bool through_wall_correction = true;
   FreeSpaceConfig free_space;  ///< the free-space check (free_space.h)
 };
 
