@@ -387,23 +387,11 @@ int Main(int argc, char** argv) {
   const int threads = threads_flag > 0 ? static_cast<int>(threads_flag) : omp_get_max_threads();
   if (cl.GetInt("seed") < 0) throw cli::UsageError("--seed must be >= 0");
   const auto seed = static_cast<std::uint64_t>(cl.GetInt("seed"));
-  ClassWeighting weighting = ClassWeighting::kBalanced;
-  if (cl.GetString("weighting") == "none") {
-    weighting = ClassWeighting::kNone;
-  } else if (cl.GetString("weighting") != "balanced") {
-    throw cli::UsageError("--weighting must be none or balanced");
-  }
+  const ClassWeighting weighting = cli::ParseWeightingFlag("weighting", cl.GetString("weighting"));
   const long long subset_flag = cl.GetInt("picks-subset");
   if (subset_flag < 1 || subset_flag > 10000000) throw cli::UsageError("--picks-subset must be in [1, 1e7]");
   const int subset = static_cast<int>(subset_flag);
-  CvMetric cv_metric = CvMetric::kBalancedError;
-  if (cl.GetString("cv-metric") == "error") {
-    cv_metric = CvMetric::kError;
-  } else if (cl.GetString("cv-metric") == "picks") {
-    cv_metric = CvMetric::kExpectedPicks;
-  } else if (cl.GetString("cv-metric") != "balanced") {
-    throw cli::UsageError("--cv-metric must be balanced, error or picks");
-  }
+  const CvMetric cv_metric = cli::ParseCvMetricFlag("cv-metric", cl.GetString("cv-metric"));
   std::vector<ModelKind> kinds;
   {
     std::istringstream is(cl.GetString("models"));

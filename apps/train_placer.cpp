@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "common/cli.h"
+#include "common/sampling_flags.h"
 #include "dishload/core/error.h"
 #include "dishload/learn/classifier.h"
 #include "dishload/learn/metrics.h"
@@ -109,26 +110,12 @@ int Main(int argc, char** argv) {
   }
   const long long folds = cl.GetInt("folds");
   if (folds < 2 || folds > 100) throw cli::UsageError("--folds must be in [2, 100]");
-  if (cl.GetString("metric") == "balanced") {
-    grid.metric = CvMetric::kBalancedError;
-  } else if (cl.GetString("metric") == "error") {
-    grid.metric = CvMetric::kError;
-  } else if (cl.GetString("metric") == "picks") {
-    grid.metric = CvMetric::kExpectedPicks;
-  } else {
-    throw cli::UsageError("--metric must be balanced, error or picks");
-  }
+  grid.metric = cli::ParseCvMetricFlag("metric", cl.GetString("metric"));
   if (cl.GetInt("seed") < 0) throw cli::UsageError("--seed must be >= 0");
   TrainerConfig config;
   config.kind = kind;
   config.seed = static_cast<std::uint64_t>(cl.GetInt("seed"));
-  if (cl.GetString("weighting") == "balanced") {
-    config.weighting = ClassWeighting::kBalanced;
-  } else if (cl.GetString("weighting") == "none") {
-    config.weighting = ClassWeighting::kNone;
-  } else {
-    throw cli::UsageError("--weighting must be balanced or none");
-  }
+  config.weighting = cli::ParseWeightingFlag("weighting", cl.GetString("weighting"));
   if (cl.GetString("platt") == "cv") {
     config.platt = PlattSource::kCrossValidation;
   } else if (cl.GetString("platt") == "holdout") {

@@ -32,4 +32,17 @@ void ApplySamplingFlags(const CommandLine& cl, TrainingOptions* options) {
   }
 }
 
+ClassWeighting ParseWeightingFlag(const std::string& flag, const std::string& value) {
+  if (value == "balanced") return ClassWeighting::kBalanced;
+  if (value == "none") return ClassWeighting::kNone;
+  throw UsageError("--" + flag + " must be balanced or none, got '" + value + "'");
+}
+
+CvMetric ParseCvMetricFlag(const std::string& flag, const std::string& value) {
+  if (value == "balanced") return CvMetric::kBalancedError;
+  if (value == "error") return CvMetric::kError;
+  if (value == "picks") return CvMetric::kExpectedPicks;
+  throw UsageError("--" + flag + " must be balanced, error or picks, got '" + value + "'");
+}
+
 }  // namespace dishload::cli
